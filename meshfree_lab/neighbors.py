@@ -1,0 +1,137 @@
+"""Radius neighbour search with a k-d tree, returned as flat pair arrays.
+
+Every meshfree operator in the workbook starts here: the pairs (i, j) of an
+evaluation point x_i and a node x_j closer than the support radius, and the
+displacement ``dx = x_j - x_i``.  The search is O(N log N) through
+``scipy.spatial.cKDTree``; no dense N × N distance matrix is ever formed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.spatial import cKDTree
+
+__all__ = ["Pairs", "find_pairs", "as_points"]
+
+
+def as_points(x, name="points", dim=None):
+    """Return ``x`` as a float array of shape (N, dim), with clear errors.
+
+    A 1D array of length N is read as N points on a line (shape (N, 1)).
+    """
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[:, None]
+    if arr.ndim != 2:
+        raise ValueError(f"{name} must have shape (N, dim); got an array of shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} contains non-finite coordinates (NaN or inf)")
+    if dim is not None and arr.shape[1] != dim:
+        raise ValueError(f"{name} has dimension {arr.shape[1]} but {dim} was expected")
+    return arr
+
+
+@dataclass(frozen=True)
+class Pairs:
+    """Neighbour pairs between evaluation points and nodes, sorted by (i, j).
+
+    Attributes
+    ----------
+    i : ndarray of int, shape (P,)
+        Index of the evaluation point.
+    j : ndarray of int, shape (P,)
+        Index of the node.
+    dx : ndarray, shape (P, dim)
+        Displacement x_nodes[j] - x_eval[i] (node minus evaluation point).
+    r : ndarray, shape (P,)
+        Distance |dx|.
+    n_eval, n_nodes : int
+        Numbers of evaluation points and nodes (the shape of the operators).
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    dx: np.ndarray
+    r: np.ndarray
+    n_eval: int
+    n_nodes: int
+
+    def __len__(self):
+        return int(self.i.size)
+
+    def counts(self):
+        """Number of neighbours of every evaluation point, shape (n_eval,)."""
+        return np.bincount(self.i, minlength=self.n_eval)
+
+    def matrix(self, values):
+        """CSR matrix of shape (n_eval, n_nodes) with ``values[p]`` at (i[p], j[p])."""
+        values = np.asarray(values, dtype=float)
+        if values.shape != self.i.shape:
+            raise ValueError(f"values must have shape {self.i.shape}, got {values.shape}")
+        indptr = np.zeros(self.n_eval + 1, dtype=np.int64)
+        np.cumsum(self.counts(), out=indptr[1:])
+        return sp.csr_matrix((values, self.j, indptr), shape=(self.n_eval, self.n_nodes))
+
+
+def find_pairs(x_eval, x_nodes, radius, *, eval_radius=None):
+    """All pairs (i, j) with |x_nodes[j] - x_eval[i]| < R.
+
+    Parameters
+    ----------
+    x_eval : array_like, shape (n_eval, dim)
+        Evaluation points x_i.
+    x_nodes : array_like, shape (n_nodes, dim)
+        Nodes (particles) x_j.
+    radius : float or array_like, shape (n_nodes,)
+        Support radius, one scalar or one per node ("scatter": R = radius[j]).
+        Pass ``None`` when ``eval_radius`` is given.
+    eval_radius : array_like, shape (n_eval,), optional
+        One radius per evaluation point instead ("gather": R = eval_radius[i]).
+
+    Returns
+    -------
+    Pairs
+        Sorted by i, then j.  The inequality is strict: a node exactly on the
+        rim of a compactly supported kernel has zero weight and is left out.
+    """
+    x_eval = as_points(x_eval, "x_eval")
+    x_nodes = as_points(x_nodes, "x_nodes", dim=x_eval.shape[1])
+    n_eval, n_nodes = len(x_eval), len(x_nodes)
+
+    if (radius is None) == (eval_radius is None):
+        raise ValueError("give exactly one of radius (per node or scalar) and eval_radius")
+    if eval_radius is not None:
+        rad = np.asarray(eval_radius, dtype=float)
+        if rad.shape != (n_eval,):
+            raise ValueError(f"eval_radius must have shape ({n_eval},), got {rad.shape}")
+    else:
+        rad = np.asarray(radius, dtype=float)
+        if rad.ndim == 0:
+            rad = np.full(n_nodes, float(rad))
+        elif rad.shape != (n_nodes,):
+            raise ValueError(
+                f"radius must be a scalar or have shape ({n_nodes},) (one per node), got {rad.shape}"
+            )
+    if not np.all(np.isfinite(rad)) or np.any(rad <= 0):
+        raise ValueError("radius must be positive and finite (check h or rho)")
+
+    rmax = float(rad.max()) if rad.size else 0.0
+    if n_eval == 0 or n_nodes == 0:
+        i = j = np.zeros(0, dtype=np.int64)
+    else:
+        tree_eval = cKDTree(x_eval)
+        tree_nodes = cKDTree(x_nodes)
+        coo = tree_eval.sparse_distance_matrix(tree_nodes, rmax, output_type="coo_matrix")
+        i = coo.row.astype(np.int64)
+        j = coo.col.astype(np.int64)
+    dx = x_nodes[j] - x_eval[i]
+    r = np.sqrt(np.einsum("pk,pk->p", dx, dx))
+    limit = rad[i] if eval_radius is not None else rad[j]
+    keep = r < limit
+    i, j, dx, r = i[keep], j[keep], dx[keep], r[keep]
+    order = np.lexsort((j, i))
+    return Pairs(i[order], j[order], dx[order], r[order], n_eval, n_nodes)
+

@@ -1,0 +1,312 @@
+"""Node and particle sets: lattices, random and quasi-random clouds, labelled domains.
+
+Point arrays are ``(N, dim)``.  Randomness is always passed in: ``rng`` is a
+``numpy.random.Generator`` or an integer seed (``numpy.random.default_rng(rng)``);
+there is no hidden global state.
+
+The labelled sets (``NodeSet``) carry, for each node, a boundary label
+(``"interior"`` or the name of the boundary piece) and the outward unit normal
+(zero for interior nodes): what collocation and Galerkin methods need to impose
+boundary conditions (section 3 and 4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import qmc
+
+__all__ = [
+    "NodeSet",
+    "as_rng",
+    "lattice",
+    "jittered_lattice",
+    "uniform_random",
+    "sobol",
+    "halton",
+    "box",
+    "cloud",
+]
+
+
+def as_rng(rng):
+    """A ``numpy.random.Generator`` from a Generator or an int seed (None is refused)."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if rng is None:
+        raise ValueError("rng must be a numpy.random.Generator or an integer seed, not None")
+    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
+        return np.random.default_rng(int(rng))
+    raise ValueError(f"rng must be a numpy.random.Generator or an integer seed, got {rng!r}")
+
+
+def _box_bounds(lower, upper):
+    lower = np.atleast_1d(np.asarray(lower, dtype=float))
+    upper = np.atleast_1d(np.asarray(upper, dtype=float))
+    if lower.shape != upper.shape or lower.ndim != 1 or lower.size not in (1, 2, 3):
+        raise ValueError(
+            f"lower and upper must be sequences of 1-3 coordinates of equal length "
+            f"(got {lower.shape} and {upper.shape})"
+        )
+    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+        raise ValueError("lower and upper must be finite")
+    if np.any(upper <= lower):
+        raise ValueError(f"upper must exceed lower in every coordinate (got {lower}, {upper})")
+    return lower, upper
+
+
+def _counts(lower, upper, spacing):
+    spacing = float(spacing)
+    if not np.isfinite(spacing) or spacing <= 0:
+        raise ValueError(f"spacing must be positive and finite (got {spacing})")
+    n = np.rint((upper - lower) / spacing).astype(int)
+    if np.any(n < 1):
+        raise ValueError(f"spacing {spacing} is larger than the box; make it smaller")
+    return n
+
+
+def lattice(lower, upper, spacing, *, centred=False):
+    """A regular lattice in the box [lower, upper].
+
+    Parameters
+    ----------
+    lower, upper : sequence of float, length dim
+        Corners of the box.
+    spacing : float
+        Target spacing Δx; the number of intervals per axis is rounded so the
+        lattice fits the box exactly (the actual spacing per axis is returned
+        implicitly by the coordinates).
+    centred : bool
+        False: vertices, boundary included (n+1 points per axis).  True: cell
+        centres (n points per axis), each point standing for a cell of volume Δxⁿ,
+        which is the particle placement of SPH.
+
+    Returns
+    -------
+    ndarray, shape (N, dim)
+    """
+    lower, upper = _box_bounds(lower, upper)
+    n = _counts(lower, upper, spacing)
+    axes = []
+    for lo, hi, k in zip(lower, upper, n):
+        if centred:
+            d = (hi - lo) / k
+            axes.append(lo + d * (np.arange(k) + 0.5))
+        else:
+            axes.append(np.linspace(lo, hi, k + 1))
+    grids = np.meshgrid(*axes, indexing="ij")
+    return np.stack([g.ravel() for g in grids], axis=1)
+
+
+def jittered_lattice(lower, upper, spacing, rng, *, amplitude=0.25, centred=True):
+    """A lattice with every point moved uniformly by up to ``amplitude · Δx`` per axis.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator or int
+    amplitude : float
+        Jitter in units of the spacing, 0 <= amplitude <= 0.5 (so points stay
+        in their own cell and the set stays quasi-uniform).
+    """
+    if not 0 <= amplitude <= 0.5:
+        raise ValueError(f"amplitude must lie in [0, 0.5] (units of spacing), got {amplitude}")
+    rng = as_rng(rng)
+    pts = lattice(lower, upper, spacing, centred=centred)
+    lower, upper = _box_bounds(lower, upper)
+    d = (upper - lower) / _counts(lower, upper, spacing)
+    pts = pts + rng.uniform(-amplitude, amplitude, size=pts.shape) * d
+    return np.clip(pts, lower, upper)
+
+
+def uniform_random(n, lower, upper, rng):
+    """``n`` independent uniform points in the box (Monte Carlo placement)."""
+    lower, upper = _box_bounds(lower, upper)
+    n = _check_n(n)
+    rng = as_rng(rng)
+    return lower + (upper - lower) * rng.random((n, lower.size))
+
+
+def _check_n(n):
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be a positive integer number of points (got {n!r})")
+    return int(n)
+
+
+def _qmc(engine_cls, n, lower, upper, rng, scramble):
+    lower, upper = _box_bounds(lower, upper)
+    n = _check_n(n)
+    rng = as_rng(rng)
+    engine = engine_cls(d=lower.size, scramble=scramble, seed=rng)
+    return qmc.scale(engine.random(n), lower, upper) if lower.size > 0 else engine.random(n)
+
+
+def sobol(n, lower, upper, rng, *, scramble=True):
+    """``n`` points of a (scrambled) Sobol sequence in the box (low discrepancy).
+
+    Use a power of two for ``n`` to keep the balance properties of the sequence.
+    """
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*balance properties.*")
+        return _qmc(qmc.Sobol, n, lower, upper, rng, scramble)
+
+
+def halton(n, lower, upper, rng, *, scramble=True):
+    """``n`` points of a (scrambled) Halton sequence in the box (low discrepancy)."""
+    return _qmc(qmc.Halton, n, lower, upper, rng, scramble)
+
+
+def cloud(kind, lower, upper, spacing, rng=0, **kwargs):
+    """Particles of a given kind with mean spacing ``spacing`` in the box.
+
+    Parameters
+    ----------
+    kind : {"lattice", "jittered", "random", "sobol", "halton"}
+    spacing : float
+        Mean spacing Δx: the number of points is the box volume / Δxⁿ.
+
+    Returns
+    -------
+    ndarray, shape (N, dim)
+    """
+    lower, upper = _box_bounds(lower, upper)
+    if kind == "lattice":
+        return lattice(lower, upper, spacing, centred=True)
+    if kind == "jittered":
+        return jittered_lattice(lower, upper, spacing, rng, **kwargs)
+    n = int(np.prod(_counts(lower, upper, spacing)))
+    makers = {"random": uniform_random, "sobol": sobol, "halton": halton}
+    if kind not in makers:
+        raise ValueError(
+            f"unknown kind {kind!r}; choose one of lattice, jittered, random, sobol, halton"
+        )
+    return makers[kind](n, lower, upper, rng, **kwargs)
+
+
+@dataclass(frozen=True)
+class NodeSet:
+    """Nodes of a domain with boundary labels and outward normals.
+
+    Attributes
+    ----------
+    points : ndarray, shape (N, dim)
+    labels : ndarray of str, shape (N,)
+        ``"interior"`` or the name of the boundary piece the node lies on.
+    normals : ndarray, shape (N, dim)
+        Outward unit normal at boundary nodes; zeros at interior nodes.  At a
+        corner the normal is the normalised sum of the two sides' normals.
+    spacing : float
+        The nominal node spacing Δx.
+    """
+
+    points: np.ndarray
+    labels: np.ndarray
+    normals: np.ndarray
+    spacing: float
+
+    def __post_init__(self):
+        n, dim = self.points.shape
+        if self.labels.shape != (n,) or self.normals.shape != (n, dim):
+            raise ValueError("labels must have shape (N,) and normals (N, dim) for points (N, dim)")
+
+    def __len__(self):
+        return len(self.points)
+
+    @property
+    def dim(self):
+        return self.points.shape[1]
+
+    @property
+    def interior(self):
+        """Boolean mask of interior nodes, shape (N,)."""
+        return self.labels == "interior"
+
+    @property
+    def boundary(self):
+        """Boolean mask of boundary nodes, shape (N,)."""
+        return ~self.interior
+
+    def on(self, *names):
+        """Boolean mask of nodes whose label is one of ``names``."""
+        unknown = set(names) - set(np.unique(self.labels))
+        if unknown:
+            raise ValueError(f"no nodes labelled {sorted(unknown)}; labels are {self.names}")
+        return np.isin(self.labels, names)
+
+    @property
+    def names(self):
+        """Sorted list of the labels present."""
+        return sorted(set(self.labels.tolist()))
+
+
+def box(lower, upper, spacing, *, interior="lattice", rng=0, names=None, jitter=0.25):
+    """Nodes of a 2D rectangle with labelled boundary nodes and outward normals.
+
+    Parameters
+    ----------
+    lower, upper : sequence of 2 floats
+    spacing : float
+        Node spacing Δx on the boundary and (on average) inside.
+    interior : {"lattice", "jittered", "random", "sobol", "halton"}
+        Placement of the interior nodes.  Scattered interiors keep a margin of
+        Δx/2 from the boundary so that no interior node crowds a boundary node.
+    rng : numpy.random.Generator or int
+        Used by the scattered placements.
+    names : dict, optional
+        Labels of the sides, default ``{"left", "right", "bottom", "top"}`` keyed
+        by the same names; pass e.g. ``{"left": "inlet"}`` to rename.
+
+    Returns
+    -------
+    NodeSet
+        Corners are labelled like the side that comes first in the order
+        bottom, right, top, left.
+    """
+    lower, upper = _box_bounds(lower, upper)
+    if lower.size != 2:
+        raise ValueError("box builds 2D node sets; lower and upper must have two coordinates")
+    n = _counts(lower, upper, spacing)
+    side = {"left": "left", "right": "right", "bottom": "bottom", "top": "top"}
+    side.update(names or {})
+    xs = np.linspace(lower[0], upper[0], n[0] + 1)
+    ys = np.linspace(lower[1], upper[1], n[1] + 1)
+    pts, labels, normals = [], [], []
+    # bottom (with both corners), right, top (with both corners), left: each corner once
+    for x in xs:
+        pts.append((x, lower[1]))
+        labels.append(side["bottom"])
+        normals.append(_corner_normal(x, lower[0], upper[0], (0.0, -1.0)))
+    for y in ys[1:-1]:
+        pts.append((upper[0], y))
+        labels.append(side["right"])
+        normals.append((1.0, 0.0))
+    for x in xs:
+        pts.append((x, upper[1]))
+        labels.append(side["top"])
+        normals.append(_corner_normal(x, lower[0], upper[0], (0.0, 1.0)))
+    for y in ys[1:-1]:
+        pts.append((lower[0], y))
+        labels.append(side["left"])
+        normals.append((-1.0, 0.0))
+    bpts = np.array(pts)
+    if interior == "lattice":
+        g = np.meshgrid(xs[1:-1], ys[1:-1], indexing="ij")
+        ipts = np.stack([g[0].ravel(), g[1].ravel()], axis=1)
+    else:
+        # the inner box [lower + Δx/2, upper - Δx/2] holds (n-1) cells per axis whose
+        # centres are the interior lattice nodes; scattered sets fill the same box
+        margin = 0.5 * (upper - lower) / n
+        extra = {"amplitude": jitter} if interior == "jittered" else {}
+        ipts = cloud(interior, lower + margin, upper - margin, spacing, rng=rng, **extra)
+    points = np.concatenate([bpts, ipts])
+    labels = np.array(labels + ["interior"] * len(ipts))
+    normals = np.concatenate([np.array(normals), np.zeros_like(ipts)])
+    return NodeSet(points, labels, normals, float(spacing))
+
+
+def _corner_normal(x, xlo, xhi, base):
+    nx = -1.0 if np.isclose(x, xlo) else (1.0 if np.isclose(x, xhi) else 0.0)
+    v = np.array([nx, base[1]])
+    return tuple(v / np.linalg.norm(v))

@@ -1,0 +1,103 @@
+"""The book's figure helpers: one look across chapters (matplotlib only).
+
+No computing module imports this one; notebooks do.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from meshfree_lab.rates import fit_rate
+
+__all__ = ["use_book_style", "figure", "finish", "convergence", "node_set", "field"]
+
+_STYLE = {
+    "figure.dpi": 100,
+    "savefig.dpi": 120,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "font.size": 10,
+    "legend.fontsize": 9,
+    "legend.frameon": False,
+    "lines.linewidth": 1.6,
+    "image.cmap": "viridis",
+}
+
+
+def use_book_style():
+    """Apply the book's matplotlib style (call once at the top of a chapter)."""
+    matplotlib.rcParams.update(_STYLE)
+
+
+def figure(ncols=1, nrows=1, width=4.2, height=3.2, **kwargs):
+    """A figure with ``nrows × ncols`` axes of the given size per panel (inches).
+
+    Returns ``(fig, axes)``; ``axes`` is a single Axes when there is one panel.
+    """
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(width * ncols, height * nrows), layout="constrained", **kwargs
+    )
+    return fig, axes
+
+
+def finish(ax, xlabel, ylabel, title=None, legend=None):
+    """Label an axes (every axis labelled: units or "dimensionless") and add a legend."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    handles, _ = ax.get_legend_handles_labels()
+    if legend or (legend is None and handles):
+        ax.legend()
+    return ax
+
+
+def convergence(ax, h, errors, *, xlabel="h", ylabel="error", title=None, marker="o"):
+    """Log-log convergence plot; each curve's legend shows its fitted rate.
+
+    Parameters
+    ----------
+    h : array_like, shape (k,)
+    errors : dict of str -> array_like, shape (k,)
+        Label → errors.
+
+    Returns
+    -------
+    dict of str -> float
+        The fitted rates, so the caller can assert them.
+    """
+    rates = {}
+    for label, err in errors.items():
+        p = fit_rate(h, err)
+        rates[label] = p
+        ax.loglog(h, err, marker=marker, label=f"{label} (rate {p:.2f})")
+    finish(ax, xlabel, ylabel, title)
+    return rates
+
+
+def node_set(ax, nodes, *, size=8, title=None):
+    """Scatter a ``NodeSet`` coloured by boundary label, with outward normals."""
+    for name in nodes.names:
+        mask = nodes.labels == name
+        ax.scatter(*nodes.points[mask].T, s=size, label=name)
+    b = nodes.boundary
+    scale = 2 * nodes.spacing
+    ax.quiver(*nodes.points[b].T, *(scale * nodes.normals[b]).T, angles="xy",
+              scale_units="xy", scale=1, width=0.002, color="0.3")
+    ax.set_aspect("equal")
+    finish(ax, "x (dimensionless)", "y (dimensionless)", title, legend=True)
+    return ax
+
+
+def field(ax, x, y, values, *, levels=20, cmap=None, label="value", title=None):
+    """Filled contours of a field on a grid (x, y, values of equal 2D shape) with a colour bar."""
+    cs = ax.contourf(x, y, values, levels=levels, cmap=cmap)
+    ax.figure.colorbar(cs, ax=ax, label=label)
+    ax.set_aspect("equal")
+    finish(ax, "x (dimensionless)", "y (dimensionless)", title, legend=False)
+    return cs

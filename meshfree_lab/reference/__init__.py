@@ -1,0 +1,4 @@
+"""Independent references: sympy exact solutions and scikit-fem FEM solutions.
+
+Nothing here imports a meshfree method it is used to check.
+"""
