@@ -27,6 +27,7 @@ __all__ = [
     "halton",
     "box",
     "cloud",
+    "mirror_particles",
 ]
 
 
@@ -310,3 +311,59 @@ def _corner_normal(x, xlo, xhi, base):
     nx = -1.0 if np.isclose(x, xlo) else (1.0 if np.isclose(x, xhi) else 0.0)
     v = np.array([nx, base[1]])
     return tuple(v / np.linalg.norm(v))
+
+
+def mirror_particles(points, lower, upper, width, *, axes=None):
+    """Ghost (mirror) particles across the faces of a box.
+
+    Every particle closer than ``width`` to a face is reflected across it; a
+    particle near a corner is reflected across both faces (and the corner), so
+    the ghosts fill a layer of thickness ``width`` all around the box.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, dim)
+        Particles inside the box [lower, upper].
+    lower, upper : sequence of float, length dim
+    width : float
+        Thickness of the ghost layer (use the kernel support, e.g. 2h for the
+        cubic spline).
+    axes : sequence of int, optional
+        Mirror only across the faces normal to these axes (default: all).
+
+    Returns
+    -------
+    ghosts : ndarray, shape (G, dim)
+        Ghost positions.
+    source : ndarray of int, shape (G,)
+        Index of the particle each ghost mirrors.
+    flip : ndarray, shape (G, dim)
+        −1 on the axes across which the ghost was reflected, +1 elsewhere: multiply
+        a vector field (velocity) of the source by ``flip`` for a free-slip,
+        no-penetration wall; a scalar field is copied as it is.
+    """
+    pts = np.asarray(points, dtype=float)
+    lower, upper = _box_bounds(lower, upper)
+    if pts.ndim != 2 or pts.shape[1] != lower.size:
+        raise ValueError(f"points must have shape (N, {lower.size}), got {pts.shape}")
+    width = float(width)
+    if not np.isfinite(width) or width <= 0:
+        raise ValueError(f"width must be positive and finite (got {width})")
+    axes = range(lower.size) if axes is None else axes
+    pos, src, flip = pts, np.arange(len(pts)), np.ones_like(pts)
+    for ax in axes:
+        new_pos, new_src, new_flip = [], [], []
+        for face in (lower[ax], upper[ax]):
+            near = np.abs(pos[:, ax] - face) < width
+            p = pos[near].copy()
+            p[:, ax] = 2.0 * face - p[:, ax]
+            f = flip[near].copy()
+            f[:, ax] *= -1.0
+            new_pos.append(p)
+            new_src.append(src[near])
+            new_flip.append(f)
+        pos = np.concatenate([pos, *new_pos])
+        src = np.concatenate([src, *new_src])
+        flip = np.concatenate([flip, *new_flip])
+    n = len(pts)
+    return pos[n:], src[n:], flip[n:]
