@@ -89,7 +89,7 @@ class FemSolution:
         """u_h at points (N, 2) → (N,)."""
         fields, dofs = self._probe(points)
         c = self.coefficients
-        return sum(c[dofs[k]] * f.value[:, 0] for k, f in enumerate(fields))
+        return sum(c[dofs[k]] * np.asarray(f)[:, 0] for k, f in enumerate(fields))
 
     def grad(self, points):
         """∇u_h at points (N, 2) → (N, 2) (piecewise, from the element containing each point)."""

@@ -1,0 +1,171 @@
+"""Kernels: normalisation by independent quadrature, derivatives, support, symmetry, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy import integrate
+
+from meshfree_lab.kernels import (
+    KERNELS,
+    CubicSpline,
+    Gaussian,
+    KimKimWindow,
+    QuarticSpline,
+    WendlandC2,
+    get_kernel,
+)
+
+ALL = [
+    lambda d: Gaussian(d),
+    lambda d: Gaussian(d, truncate=np.inf),
+    CubicSpline,
+    QuarticSpline,
+    lambda d: KimKimWindow(d, j=4),
+    lambda d: KimKimWindow(d, j=2),
+    WendlandC2,
+]
+IDS = ["gauss3", "gauss-inf", "cubic", "quartic", "kimkim4", "kimkim2", "wendland"]
+
+
+def _mass(k, h):
+    """∫ Φ dx over R^n by adaptive quadrature, in Cartesian coordinates (not the radial formula)."""
+    R = min(k.support, 12.0) * h
+    opts = {"epsabs": 1e-12, "epsrel": 1e-11, "limit": 200}
+    bps = [0.0, h, 2 * h]
+    if k.dim == 1:
+        val, _ = integrate.quad(lambda x: k(abs(x), h), -R, R, points=[-h, 0.0, h], **opts)
+        return val
+    if k.dim == 2:
+        # integrate the exact radial marginal over y for each x: 2D Cartesian double integral
+        def inner(x):
+            ymax = math.sqrt(max(R * R - x * x, 0.0))
+            v, _ = integrate.quad(lambda y: 2 * k(math.hypot(x, y), h), 0.0, ymax,
+                                 points=[p for p in bps if p < ymax] or None, **opts)
+            return v
+
+        val, _ = integrate.quad(inner, -R, R, points=[-h, 0.0, h], **opts)
+        return val
+    # 3D: z-slices of the 2D problem, using symmetry in the (y, z) plane via polar slices
+    def slice_mass(x):
+        rmax = math.sqrt(max(R * R - x * x, 0.0))
+        v, _ = integrate.quad(lambda s: 2 * math.pi * s * k(math.hypot(x, s), h), 0, rmax,
+                              points=[p for p in bps if 0 < p < rmax] or None, **opts)
+        return v
+
+    val, _ = integrate.quad(slice_mass, -R, R, points=[-h, 0.0, h], **opts)
+    return val
+
+
+@pytest.mark.parametrize("make", ALL, ids=IDS)
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_normalisation(make, dim):
+    k = make(dim)
+    h = 0.7
+    expected = 1.0 - (k.truncation_mass if isinstance(k, Gaussian) else 0.0)
+    assert _mass(k, h) == pytest.approx(expected, abs=2e-8)
+
+
+def test_printed_cubic_constants_and_quartic_constants():
+    assert CubicSpline(1).constant == pytest.approx(2 / 3)
+    assert CubicSpline(2).constant == pytest.approx(10 / (7 * np.pi))
+    assert CubicSpline(3).constant == pytest.approx(1 / np.pi)
+    assert QuarticSpline(1).constant == pytest.approx(5 / 4)
+    assert QuarticSpline(2).constant == pytest.approx(5 / np.pi)
+    assert QuarticSpline(3).constant == pytest.approx(105 / (16 * np.pi))
+
+
+@pytest.mark.parametrize("make", ALL, ids=IDS)
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_derivatives_against_finite_differences(make, dim):
+    k = make(dim)
+    h = 0.9
+    # stay away from the breakpoints, where one-sided derivatives differ
+    r = np.array([0.13, 0.41, 0.77, 1.31, 1.67, 2.4]) * h
+    r = r[r < 0.98 * min(k.support, 3.0) * h]
+    r = r[np.abs(r / h - 1.0) > 0.02]
+    eps = 1e-6
+    fd1 = (k(r + eps, h) - k(r - eps, h)) / (2 * eps)
+    fd2 = (k(r + eps, h) - 2 * k(r, h) + k(r - eps, h)) / eps**2
+    fdh = (k(r, h + eps) - k(r, h - eps)) / (2 * eps)
+    scale = k(0.0, h)
+    assert np.allclose(k.dr(r, h), fd1, atol=1e-7 * scale / h)
+    assert np.allclose(k.d2r(r, h), fd2, atol=2e-3 * scale / h**2)
+    assert np.allclose(k.dh(r, h), fdh, atol=1e-7 * scale / h)
+
+
+@pytest.mark.parametrize("make", ALL, ids=IDS)
+@given(dx=st.lists(st.floats(-1.5, 1.5), min_size=3, max_size=3), h=st.floats(0.3, 2.0))
+def test_gradient_matches_finite_differences_and_is_odd(make, dx, h):
+    k = make(3)
+    x = np.array(dx)
+    r = np.linalg.norm(x)
+    if r < 1e-3 or abs(r / h - 1) < 1e-3 or abs(r / h - 2) < 1e-3:
+        return
+    g = k.gradient(x, h)
+    eps = 1e-6
+    fd = np.array([(k(np.linalg.norm(x + eps * e), h) - k(np.linalg.norm(x - eps * e), h)) / (2 * eps)
+                   for e in np.eye(3)])
+    assert np.allclose(g, fd, atol=1e-6 * k(0.0, h) / h)
+    assert np.allclose(k.gradient(-x, h), -g)  # ∇ₓΦ(x - x_j) is odd in the displacement
+
+
+@pytest.mark.parametrize("make", ALL[:1] + ALL[2:], ids=IDS[:1] + IDS[2:])
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_compact_support_and_positivity(make, dim):
+    k = make(dim)
+    h = 1.3
+    q = np.linspace(0, k.support * 1.5, 301)
+    w = k(q * h, h)
+    assert np.all(w[q >= k.support] == 0)
+    assert np.all(w[q < k.support * 0.999] > 0)
+    assert np.all(np.diff(w) <= 1e-15)  # radially non-increasing
+    assert np.all(k.dr(q[q >= k.support] * h, h) == 0)
+
+
+def test_gradient_at_origin_is_zero_and_shapes_broadcast():
+    k = CubicSpline(2)
+    dx = np.zeros((4, 5, 2))
+    assert k.gradient(dx, 1.0).shape == (4, 5, 2)
+    assert np.all(k.gradient(dx, 1.0) == 0)
+    h = np.linspace(0.5, 1.5, 5)
+    r = np.full((4, 5), 0.3)
+    assert k(r, h).shape == (4, 5)
+
+
+def test_kimkim_window_is_only_continuous_at_origin():
+    k = KimKimWindow(1, j=4)
+    # slope just right of 0 is -j·C/h², so the even extension has a kink
+    assert k.dr(1e-12, 1.0) == pytest.approx(-4 * k.constant)
+
+
+def test_get_kernel_names_and_params():
+    assert isinstance(get_kernel("cubic", 2), CubicSpline)
+    assert isinstance(get_kernel("Cubic_Spline", 1), CubicSpline)
+    assert get_kernel("kimkim", 2, j=3).j == 3
+    assert get_kernel("gaussian", 3, truncate=4.0).support == 4.0
+    assert set(KERNELS) == {"gaussian", "cubic", "quartic", "kimkim", "wendland_c2"}
+
+
+@pytest.mark.parametrize(
+    "call, word",
+    [
+        (lambda: get_kernel("sextic", 2), "name"),
+        (lambda: get_kernel("cubic", 4), "dim"),
+        (lambda: CubicSpline(0), "dim"),
+        (lambda: CubicSpline(2)(1.0, 0.0), "h"),
+        (lambda: CubicSpline(2)(1.0, -1.0), "h"),
+        (lambda: CubicSpline(2)(np.nan, 1.0), "r"),
+        (lambda: CubicSpline(2)(-0.5, 1.0), "r"),
+        (lambda: CubicSpline(2).gradient(np.array([[np.inf, 0.0]]), 1.0), "dx"),
+        (lambda: CubicSpline(2).gradient(np.zeros((3, 3)), 1.0), "dx"),
+        (lambda: CubicSpline(2)(1.0, np.inf), "h"),
+        (lambda: KimKimWindow(2, j=0), "j"),
+        (lambda: get_kernel("kimkim", 2, jj=3), "parameters"),
+    ],
+)
+def test_bad_input_names_the_argument(call, word):
+    with pytest.raises(ValueError, match=word):
+        call()

@@ -1,0 +1,80 @@
+"""Node generators: counts, bounds, seeding, labels and normals, ghost layers."""
+
+import numpy as np
+import pytest
+
+from meshfree_lab import nodes
+
+
+@pytest.mark.parametrize("kind", ["lattice", "jittered", "random", "sobol", "halton"])
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_cloud_counts_bounds_and_seeding(kind, dim):
+    lo, hi = np.zeros(dim), np.ones(dim)
+    a = nodes.cloud(kind, lo, hi, 0.125, rng=7)
+    b = nodes.cloud(kind, lo, hi, 0.125, rng=7)
+    assert a.shape == (8**dim, dim)
+    assert np.all(a >= lo) and np.all(a <= hi)
+    assert np.array_equal(a, b)  # same seed, same points
+    if kind not in ("lattice",):
+        c = nodes.cloud(kind, lo, hi, 0.125, rng=8)
+        assert not np.array_equal(a, c)
+
+
+def test_low_discrepancy_sets_are_more_uniform_than_random():
+    from scipy.stats import qmc
+
+    lo, hi = [0, 0], [1, 1]
+    d = {k: qmc.discrepancy(nodes.cloud(k, lo, hi, 1 / 32, rng=1)) for k in ("random", "sobol", "halton")}
+    assert d["sobol"] < d["random"] / 5 and d["halton"] < d["random"] / 5
+
+
+def test_lattice_vertex_and_centred():
+    v = nodes.lattice([0, 0], [1, 2], 0.5)
+    assert v.shape == (3 * 5, 2)
+    c = nodes.lattice([0, 0], [1, 2], 0.5, centred=True)
+    assert c.shape == (2 * 4, 2) and np.isclose(c.min(), 0.25)
+
+
+@pytest.mark.parametrize("interior", ["lattice", "jittered", "random", "sobol", "halton"])
+def test_box_labels_and_normals(interior):
+    ns = nodes.box([0, 0], [2, 1], 0.1, interior=interior, rng=3)
+    assert set(ns.names) == {"interior", "left", "right", "bottom", "top"}
+    b = ns.boundary
+    assert np.allclose(np.linalg.norm(ns.normals[b], axis=1), 1.0)
+    assert np.all(ns.normals[ns.interior] == 0)
+    # every boundary node sits on the box edge; the normal points outward
+    x, y = ns.points.T
+    assert np.all(np.isclose(x[ns.on("left")], 0) & (ns.normals[ns.on("left"), 0] < 0))
+    assert np.all(np.isclose(y[ns.on("top")], 1) & (ns.normals[ns.on("top"), 1] > 0))
+    inside = ns.points[ns.interior]
+    assert np.all((inside > 0) & (inside < [2, 1]))
+    assert len(np.unique(ns.points.round(12), axis=0)) == len(ns)  # no duplicates (corners once)
+    assert ns.interior.sum() == 19 * 9
+
+
+def test_mirror_particles_layer_and_flip():
+    p = nodes.lattice([0, 0], [1, 1], 0.1, centred=True)
+    g, src, flip = nodes.mirror_particles(p, [0, 0], [1, 1], 0.21)
+    assert len(g) == 4 * 2 * 10 + 4 * 4
+    # each ghost is the reflection of its source across the faces given by flip
+    back = np.where(flip < 0, np.where(g < 0, -g, 2 - g), g)
+    assert np.allclose(back, p[src])
+    assert np.all(np.any((g < 0) | (g > 1), axis=1))  # every ghost lies outside the box
+
+
+@pytest.mark.parametrize(
+    "call, word",
+    [
+        (lambda: nodes.lattice([0, 0], [1, 1], -0.1), "spacing"),
+        (lambda: nodes.lattice([0, 0], [0, 1], 0.1), "upper"),
+        (lambda: nodes.uniform_random(10, [0], [1], None), "rng"),
+        (lambda: nodes.uniform_random(0, [0], [1], 1), "n"),
+        (lambda: nodes.cloud("hexagonal", [0], [1], 0.1), "kind"),
+        (lambda: nodes.jittered_lattice([0], [1], 0.1, 1, amplitude=0.7), "amplitude"),
+        (lambda: nodes.box([0, 0, 0], [1, 1, 1], 0.1), "2D"),
+        (lambda: nodes.box([0, 0], [1, 1], 0.1).on("inlet"), "inlet"),
+    ],
+)
+def test_bad_input(call, word):
+    with pytest.raises(ValueError, match=word):
+        call()
