@@ -1,0 +1,607 @@
+"""Moving least squares (MLS / MLSRK) shape functions and their derivatives (sections 3.1 and 4).
+
+Notation and conventions (kept everywhere in the workbook)
+-----------------------------------------------------------
+* Points are ``(N, dim)``.  ``x`` is an evaluation point, ``x_I`` a node.
+* ``rho`` is the support radius of the window, a scalar or **one value per node**:
+  the window of node I is Φ_{ρ_I}(x_I − x) = window(|x_I − x|, ρ_I), i.e.
+  ρ_I⁻ⁿ Φ(|x_I − x|/ρ_I) up to the kernel's normalisation constant (which cancels
+  in every MLS formula), with support ``window.support * rho_I``.  Scatter
+  convention: node I "sees" x when |x_I − x| < window.support · ρ_I.
+* The polynomial basis is shifted to the evaluation point and scaled by one
+  **reference scale per evaluation point**, s(x):
+
+      P_m(ξ_I),   ξ_I = (x_I − x) / s(x),   s(x) = mean of ρ_J over the neighbours of x
+
+  (s = ρ for a scalar ρ).  A single scale per evaluation point is what keeps the
+  basis a basis of polynomials in x_I; a per-node scale (x_I − x)/ρ_I would mix
+  differently scaled monomials and destroy reproduction.  Because P(ξ/s) = D_s P(ξ)
+  with the diagonal D_s = diag(s^−|β|), every shape function below is independent
+  of the choice of s: s only makes M(x) dimensionless and well conditioned.
+* Monomials are unnormalised, P_β(ξ) = ξ^β, in the graded order of
+  ``basis_exponents`` (2D, m = 2: 1, ξ, η, ξ², ξη, η²).
+
+The moment matrix (section 3.1 and 4, with w_I = 1)
+
+    M(x) = Σ_I P_m(ξ_I) P_mᵀ(ξ_I) Φ_{ρ_I}(x_I − x)                      (k × k, k = (n+m)!/(n! m!))
+
+The MLS shape function (α = 0, section 3.1) and Kim & Kim's fast derivatives (section 4)
+
+    Ψ_I^[α](x) = (α! / s^|α|) e_αᵀ M⁻¹(x) P_m(ξ_I) Φ_{ρ_I}(x_I − x).
+
+With the shift (x_I − x) — as printed in section 4 — the coefficient of the monomial
+ξ^α of the local Taylor fit is s^|α| ∂^α u(x)/α!, so Ψ^[α] reproduces ∂^α u exactly for
+every polynomial u of degree ≤ m, with the *positive* sign for odd |α|.  With the
+shift (x − x_I) of section 3.1 the odd derivatives would carry a factor (−1)^|α|.
+
+``method="exact"`` differentiates the MLS function Ψ_I^[0] itself:
+Ψ_I(x) = pᵀ((x − x̄)/s) A⁻¹(x) p((x_I − x̄)/s) Φ_I(x) at a frozen centre x̄, with
+∂A⁻¹ = −A⁻¹(∂A)A⁻¹, and x̄ = x set after differentiation (Ψ does not depend on x̄).
+It needs a window differentiable at the evaluation point: the Kim–Kim window
+(1 − |X|)^j has slope −j at the origin, so its exact derivatives do not exist where
+x coincides with a node; ``shape_functions`` then raises ``ValueError`` (the fast
+method is meant for that case).  Exact derivatives are provided up to second order.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from meshfree_lab.kernels import Kernel, KimKimWindow
+from meshfree_lab.neighbors import Pairs, as_points, find_pairs
+
+__all__ = [
+    "DEFAULT_DERIVATIVES",
+    "COND_MAX",
+    "basis_exponents",
+    "basis_size",
+    "polynomial_basis",
+    "multi_indices",
+    "shape_functions",
+    "rk_shape_functions",
+    "moment_matrices",
+    "moment_condition",
+    "apply",
+]
+
+#: value, gradient and Hessian in 2D: the default ``derivatives`` of ``shape_functions``
+DEFAULT_DERIVATIVES = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
+
+#: moment matrices with a (2-norm) condition number above this are refused
+COND_MAX = 1e12
+
+
+# ---------------------------------------------------------------------------------------------
+# polynomial basis
+# ---------------------------------------------------------------------------------------------
+def _check_dim(dim):
+    if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or int(dim) not in (1, 2, 3):
+        raise ValueError(f"dim must be 1, 2 or 3 (got {dim!r})")
+    return int(dim)
+
+
+def _check_order(order):
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
+        raise ValueError(f"order must be a non-negative integer polynomial degree m (got {order!r})")
+    if order > 6:
+        raise ValueError(f"order={order} is not supported (use m <= 6; the paper uses m = 2)")
+    return int(order)
+
+
+def basis_size(dim, order):
+    """k = (n + m)! / (n! m!), the number of monomials of degree ≤ m in n variables."""
+    dim, order = _check_dim(dim), _check_order(order)
+    return math.comb(dim + order, dim)
+
+
+def basis_exponents(dim, order):
+    """Exponents β of the monomials ξ^β of degree ≤ m, in graded order.
+
+    Degree by degree; within a degree in decreasing lexicographic order, so that
+    2D, m = 2 gives (0,0), (1,0), (0,1), (2,0), (1,1), (0,2) — the order of the
+    paper's vector P_m = (1, x, y, x², xy, y²).
+
+    Returns
+    -------
+    ndarray of int, shape (k, dim)
+    """
+    dim, order = _check_dim(dim), _check_order(order)
+    out = []
+    for deg in range(order + 1):
+        layer = [c for c in itertools.product(range(deg, -1, -1), repeat=dim) if sum(c) == deg]
+        out.extend(sorted(layer, reverse=True))
+    return np.array(out, dtype=np.int64).reshape(-1, dim)
+
+
+def multi_indices(dim, max_order):
+    """All multi-indices α with |α| ≤ max_order as tuples (graded order)."""
+    return [tuple(int(v) for v in row) for row in basis_exponents(dim, max_order)]
+
+
+def polynomial_basis(xi, order):
+    """Monomials P_m(ξ) = (ξ^β) for β in ``basis_exponents``.
+
+    Parameters
+    ----------
+    xi : array_like, shape (P, dim)
+        Scaled shifted coordinates, e.g. (x_I − x)/s.
+    order : int
+        Degree m.
+
+    Returns
+    -------
+    ndarray, shape (P, k)
+    """
+    xi = np.asarray(xi, dtype=float)
+    if xi.ndim != 2:
+        raise ValueError(f"xi must have shape (P, dim), got {xi.shape}")
+    exps = basis_exponents(xi.shape[1], order)
+    order = int(exps.sum(axis=1).max())
+    # powers[d][e] = xi[:, d] ** e, built by repeated products
+    powers = []
+    for d in range(xi.shape[1]):
+        col = [np.ones(len(xi))]
+        for _ in range(order):
+            col.append(col[-1] * xi[:, d])
+        powers.append(col)
+    out = np.empty((len(xi), len(exps)))
+    for c, beta in enumerate(exps):
+        v = powers[0][beta[0]]
+        for d in range(1, xi.shape[1]):
+            v = v * powers[d][beta[d]]
+        out[:, c] = v
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# shared preparation: pairs, scales, basis, window values, moment matrices
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class _Context:
+    pairs: Pairs
+    dim: int
+    order: int
+    exps: np.ndarray  # (k, dim)
+    scale: np.ndarray  # (n_eval,) reference scale s(x)
+    rho_pair: np.ndarray  # (P,) rho of the node of each pair
+    xi: np.ndarray  # (P, dim) = (x_I - x)/s
+    basis: np.ndarray  # (P, k)
+    phi: np.ndarray  # (P,)
+    window: Kernel
+    x_eval: np.ndarray
+    nodes: np.ndarray
+
+
+def _check_window(window, dim):
+    if window is None:
+        return KimKimWindow(dim, j=4)
+    if not isinstance(window, Kernel):
+        raise TypeError(
+            f"window must be a meshfree_lab.kernels.Kernel (e.g. KimKimWindow({dim}, j=4)), "
+            f"got {type(window).__name__}"
+        )
+    if window.dim != dim:
+        raise ValueError(f"window is a {window.dim}D kernel but the points are {dim}D; "
+                         f"construct it with dim={dim}")
+    return window
+
+
+def _check_rho(rho, n_nodes):
+    arr = np.asarray(rho, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(n_nodes, float(arr))
+    elif arr.shape != (n_nodes,):
+        raise ValueError(
+            f"rho must be a scalar or have shape ({n_nodes},) (one support radius per node), "
+            f"got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError("rho must be positive and finite (the support radius of the window)")
+    return arr
+
+
+def _prepare(x_eval, nodes, rho, order, window, *, check_counts=True):
+    nodes = as_points(nodes, "nodes")
+    dim = _check_dim(nodes.shape[1])
+    x_eval = np.asarray(x_eval, dtype=float)
+    if x_eval.ndim == 1 and dim == 1:
+        x_eval = x_eval[:, None]
+    if x_eval.ndim != 2 or x_eval.shape[1] != dim:
+        raise ValueError(
+            f"x_eval must have shape (n_eval, {dim}) to match nodes of shape {nodes.shape}, "
+            f"got {x_eval.shape}"
+        )
+    x_eval = as_points(x_eval, "x_eval", dim=dim)
+    order = _check_order(order)
+    window = _check_window(window, dim)
+    rho = _check_rho(rho, len(nodes))
+    pairs = find_pairs(x_eval, nodes, window.support * rho)
+    exps = basis_exponents(dim, order)
+    k = len(exps)
+    counts = pairs.counts()
+    if check_counts and np.any(counts < k):
+        bad = int(np.flatnonzero(counts < k)[0])
+        raise ValueError(
+            f"evaluation point {bad} at {x_eval[bad].tolist()} has {int(counts[bad])} neighbour(s) "
+            f"inside the window support but the degree-{order} basis in {dim}D needs at least {k} "
+            f"({int(np.sum(counts < k))} point(s) affected); increase rho or lower order"
+        )
+    rho_pair = rho[pairs.j]
+    sum_rho = np.bincount(pairs.i, weights=rho_pair, minlength=len(x_eval))
+    scale = sum_rho / np.maximum(counts, 1)
+    scale = np.where(counts > 0, scale, 1.0)
+    xi = pairs.dx / scale[pairs.i][:, None]
+    basis = polynomial_basis(xi, order)
+    phi = window(pairs.r, rho_pair)
+    return _Context(pairs, dim, order, exps, scale, rho_pair, xi, basis, phi, window, x_eval, nodes)
+
+
+def _segment_moments(i, n_eval, basis, weight):
+    """Σ over pairs of basis_a basis_b weight, per evaluation point: (n_eval, k, k)."""
+    k = basis.shape[1]
+    out = np.empty((n_eval, k, k))
+    for a in range(k):
+        wa = basis[:, a] * weight
+        for b in range(a, k):
+            s = np.bincount(i, weights=wa * basis[:, b], minlength=n_eval)
+            out[:, a, b] = s
+            out[:, b, a] = s
+    return out
+
+
+def _condition(m):
+    """2-norm condition numbers of a batch of symmetric matrices (inf if not positive definite)."""
+    if len(m) == 0:
+        return np.zeros(0)
+    lam = np.linalg.eigvalsh(m)
+    lo, hi = lam[:, 0], lam[:, -1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cond = np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
+    return cond
+
+
+def _checked_inverse(ctx, m, cond_max):
+    cond = _condition(m)
+    bad = ~(cond <= cond_max)
+    if np.any(bad):
+        idx = np.flatnonzero(bad)
+        worst = int(idx[np.argmax(np.where(np.isfinite(cond[idx]), cond[idx], np.inf))])
+        first = int(idx[0])
+        raise ValueError(
+            f"moment matrix M(x) is singular or ill-conditioned at {idx.size} evaluation point(s); "
+            f"first: point {first} at {ctx.x_eval[first].tolist()} with cond(M) = {cond[first]:.3e} "
+            f"(threshold cond_max = {cond_max:.1e}; worst: point {worst}, cond = {cond[worst]:.3e}). "
+            f"Its {int(ctx.pairs.counts()[first])} neighbours are not P_{ctx.order}-unisolvent "
+            f"(e.g. collinear, or on a conic for m = 2): increase rho, perturb the nodes or lower order"
+        )
+    return np.linalg.inv(m), cond
+
+
+def moment_matrices(x_eval, nodes, rho, order=2, window=None):
+    """The moment matrices M(x) of section 3.1/4 (w_I = 1), in the scaled basis.
+
+    Parameters
+    ----------
+    x_eval : array_like, shape (n_eval, dim)
+    nodes : array_like, shape (n_nodes, dim)
+    rho : float or array_like, shape (n_nodes,)
+    order : int
+    window : Kernel, optional (default ``KimKimWindow(dim, j=4)``)
+
+    Returns
+    -------
+    M : ndarray, shape (n_eval, k, k)
+        Σ_I P_m(ξ_I) P_mᵀ(ξ_I) Φ_{ρ_I}(x_I − x), ξ_I = (x_I − x)/s(x).
+    scale : ndarray, shape (n_eval,)
+        The reference scale s(x) of each evaluation point.
+    """
+    ctx = _prepare(x_eval, nodes, rho, order, window, check_counts=False)
+    return _segment_moments(ctx.pairs.i, ctx.pairs.n_eval, ctx.basis, ctx.phi), ctx.scale
+
+
+def moment_condition(x_eval, nodes, rho, order=2, window=None):
+    """Condition number cond₂(M(x)) per evaluation point (diagnostic; never raises on bad M).
+
+    Returns ``inf`` where M is singular (e.g. fewer than k neighbours, or neighbours
+    that are not P_m-unisolvent).  ``shape_functions`` refuses cond > ``COND_MAX``.
+
+    Returns
+    -------
+    ndarray, shape (n_eval,)
+    """
+    m, _ = moment_matrices(x_eval, nodes, rho, order, window)
+    return _condition(m)
+
+
+# ---------------------------------------------------------------------------------------------
+# derivative bookkeeping
+# ---------------------------------------------------------------------------------------------
+def _check_method(method):
+    if method not in ("fast", "exact"):
+        raise ValueError(f"method must be 'fast' or 'exact' (got {method!r})")
+    return method
+
+
+def _check_derivatives(derivatives, dim, order, method):
+    if derivatives is DEFAULT_DERIVATIVES:
+        derivatives = tuple(multi_indices(dim, min(order, 2) if method == "fast" else 2))
+    if isinstance(derivatives, tuple) and len(derivatives) > 0 and all(
+        isinstance(v, (int, np.integer)) for v in derivatives
+    ):
+        derivatives = (derivatives,)
+    out = []
+    for a in derivatives:
+        try:
+            a = tuple(int(v) for v in a)
+        except TypeError:
+            raise ValueError(f"each derivative must be a multi-index tuple such as (1, 0); got {a!r}") from None
+        if len(a) != dim:
+            raise ValueError(f"derivative multi-index {a} has length {len(a)}; it must have length dim = {dim}")
+        if any(v < 0 for v in a):
+            raise ValueError(f"derivative multi-index {a} has a negative entry")
+        if method == "fast" and sum(a) > order:
+            raise ValueError(
+                f"derivative {a} has order {sum(a)} > m = {order}: the fast Ψ^[α] exists only for "
+                f"|α| <= m (raise order)"
+            )
+        if method == "exact" and sum(a) > 2:
+            raise ValueError(f"derivative {a}: method='exact' provides derivatives up to second order")
+        out.append(a)
+    if not out:
+        raise ValueError("derivatives is empty: ask for at least one multi-index, e.g. ((0, 0),)")
+    return out
+
+
+def _basis_index(exps, alpha):
+    hit = np.flatnonzero(np.all(exps == np.asarray(alpha), axis=1))
+    return int(hit[0])
+
+
+def _alpha_factorial(alpha):
+    return float(np.prod([math.factorial(v) for v in alpha]))
+
+
+def _pair_dot(coef, i, vec):
+    """Per pair p: coef[i[p]] · vec[p] for coef (n_eval, k) and vec (P, k)."""
+    out = coef[i, 0] * vec[:, 0]
+    for c in range(1, vec.shape[1]):
+        out += coef[i, c] * vec[:, c]
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# public API
+# ---------------------------------------------------------------------------------------------
+def shape_functions(
+    x_eval,
+    nodes,
+    rho,
+    order=2,
+    window=None,
+    derivatives=DEFAULT_DERIVATIVES,
+    method="fast",
+    *,
+    cond_max=COND_MAX,
+    return_info=False,
+):
+    """MLS shape functions Ψ_I^[α] as sparse operators (sections 3.1 and 4).
+
+    Parameters
+    ----------
+    x_eval : array_like, shape (n_eval, dim)
+        Evaluation points x.
+    nodes : array_like, shape (n_nodes, dim)
+        Nodes x_I.
+    rho : float or array_like, shape (n_nodes,)
+        Support radius ρ, scalar or one per node (node I uses ρ_I: Φ_{ρ_I}(x_I − x)).
+    order : int
+        Degree m of the basis P_m (k = (n+m)!/(n! m!) monomials).
+    window : Kernel, optional
+        Window Φ, evaluated as ``window(r, rho_I)``; default ``KimKimWindow(dim, j=4)``
+        (the paper's (1 − |X|)⁴).
+    derivatives : sequence of tuple
+        Multi-indices α of length dim.  The default, printed as the 2D tuple (value,
+        ∂x, ∂y, ∂xx, ∂xy, ∂yy), means "every α with |α| ≤ 2" in any dimension, cut to
+        |α| ≤ m for ``"fast"`` (so m = 1 gives value and gradient).
+    method : {"fast", "exact"}
+        ``"fast"``: Kim & Kim's Ψ^[α] = (α!/s^|α|) e_αᵀ M⁻¹ P_m(ξ_I) Φ (section 4),
+        needs only a continuous window, |α| ≤ m.
+        ``"exact"``: ∂^α of the MLS function Ψ^[0] via ∂M⁻¹ = −M⁻¹(∂M)M⁻¹,
+        |α| ≤ 2; the window must be differentiable at every pair (not the Kim–Kim
+        window at an evaluation point that coincides with a node).
+    cond_max : float
+        Largest accepted cond₂(M(x)) (default 1e12).
+    return_info : bool
+        Also return a dict with ``"cond"`` (n_eval,), ``"scale"`` (n_eval,) and
+        ``"pairs"`` (the ``Pairs``).
+
+    Returns
+    -------
+    dict
+        α → ``scipy.sparse.csr_matrix`` of shape (n_eval, n_nodes) with entries
+        Ψ_I^[α](x_i), so that ``D[α] @ u_nodes`` approximates ∂^α u at x_eval.
+        (and the info dict if ``return_info``).
+
+    Raises
+    ------
+    ValueError
+        Mismatched shapes, ρ ≤ 0, unknown method, bad multi-index, too few neighbours
+        for the basis (which point, how many), singular or ill-conditioned M (which
+        point, its condition number), non-differentiable window for ``"exact"``.
+    """
+    method = _check_method(method)
+    ctx = _prepare(x_eval, nodes, rho, order, window)
+    alphas = _check_derivatives(derivatives, ctx.dim, ctx.order, method)
+    pairs = ctx.pairs
+    m = _segment_moments(pairs.i, pairs.n_eval, ctx.basis, ctx.phi)
+    minv, cond = _checked_inverse(ctx, m, cond_max)
+    q = ctx.basis * ctx.phi[:, None]  # (P, k): P_m(ξ_I) Φ_I
+    out = {}
+    if method == "fast":
+        for a in alphas:
+            c = _basis_index(ctx.exps, a)
+            fac = _alpha_factorial(a) / ctx.scale ** sum(a)  # (n_eval,)
+            coef = minv[:, c, :] * fac[:, None]  # row e_αᵀ M⁻¹ (M symmetric)
+            out[a] = pairs.matrix(_pair_dot(coef, pairs.i, q))
+    else:
+        out = _exact(ctx, alphas, minv, q)
+    if return_info:
+        return out, {"cond": cond, "scale": ctx.scale, "pairs": pairs}
+    return out
+
+
+def _window_derivatives(ctx, need_second):
+    """∇ₓ and Hessian wrt the evaluation point x of Φ_{ρ_I}(|x − x_I|), per pair."""
+    w, pairs = ctx.window, ctx.pairs
+    r, rho = pairs.r, ctx.rho_pair
+    at_node = r <= 1e-14 * rho
+    if np.any(at_node):
+        slope0 = float(np.asarray(w.dr(0.0, 1.0)))
+        if slope0 != 0.0:
+            p = int(np.flatnonzero(at_node)[0])
+            raise ValueError(
+                f"method='exact' needs a window differentiable at the origin, but {w!r} has slope "
+                f"{slope0:g} at r = 0 and evaluation point {int(pairs.i[p])} coincides with node "
+                f"{int(pairs.j[p])}: use method='fast' (Kim & Kim derivatives need only a continuous "
+                f"window) or a C¹+ window such as QuarticSpline, WendlandC2 or CubicSpline"
+            )
+    d = -pairs.dx  # x - x_I
+    dr = w.dr(r, rho)
+    safe_r = np.where(at_node, 1.0, r)
+    unit = d / safe_r[:, None]
+    unit[at_node] = 0.0
+    grad = dr[:, None] * unit
+    hess = None
+    if need_second:
+        d2 = w.d2r(r, rho)
+        over_r = np.where(at_node, d2, dr / safe_r)  # f'(r)/r → f''(0) at r = 0 when f'(0) = 0
+        eye = np.eye(ctx.dim)
+        uu = unit[:, :, None] * unit[:, None, :]
+        hess = d2[:, None, None] * uu + over_r[:, None, None] * (eye - uu)
+        hess[at_node] = d2[at_node, None, None] * eye
+    return grad, hess
+
+
+def _exact(ctx, alphas, minv, q):
+    """Exact ∂^α Ψ^[0] for |α| ≤ 2 (see module docstring)."""
+    pairs, dim, exps, s = ctx.pairs, ctx.dim, ctx.exps, ctx.scale
+    n, k = pairs.n_eval, len(exps)
+    need1 = any(sum(a) >= 1 for a in alphas)
+    need2 = any(sum(a) == 2 for a in alphas)
+    c0 = minv[:, :, 0]  # B e_0, (n, k)
+    out = {}
+    if not need1:
+        for a in alphas:
+            out[a] = pairs.matrix(_pair_dot(c0, pairs.i, q))
+        return out
+    grad, hess = _window_derivatives(ctx, need2)
+    # ∂_k p(0): e_{β=ε_k}/s, absent when m = 0; ∂_kl p(0): β!/s² at β = ε_k + ε_l
+    def unit_basis(beta):
+        hit = np.flatnonzero(np.all(exps == np.asarray(beta), axis=1))
+        return int(hit[0]) if hit.size else None
+
+    ak = [_segment_moments(pairs.i, n, ctx.basis, grad[:, a]) for a in range(dim)]  # ∂_k M
+    bak = [np.einsum("nab,nbc->nac", minv, A) for A in ak]  # B A_k
+    dB_e0 = [-np.einsum("nab,nb->na", X, c0) for X in bak]  # ∂_k B e0 = −B A_k B e0
+    # first-derivative coefficient of q: B ∂_k p + ∂_k B e0
+    cq1 = []
+    for a in range(dim):
+        eps = [0] * dim
+        eps[a] = 1
+        idx = unit_basis(eps)
+        v = dB_e0[a].copy()
+        if idx is not None:
+            v += minv[:, :, idx] / s[:, None]
+        cq1.append(v)
+    r_vec = [ctx.basis * grad[:, a][:, None] for a in range(dim)]  # p_I ∂_k Φ_I
+    for alpha in alphas:
+        order = sum(alpha)
+        if order == 0:
+            vals = _pair_dot(c0, pairs.i, q)
+        elif order == 1:
+            a = int(np.flatnonzero(alpha)[0])
+            vals = _pair_dot(cq1[a], pairs.i, q) + _pair_dot(c0, pairs.i, r_vec[a])
+        else:
+            nz = [d for d in range(dim) for _ in range(alpha[d])]
+            a, b = nz
+            akl = _segment_moments(pairs.i, n, ctx.basis, hess[:, a, b])
+            bakl = np.einsum("nab,nbc->nac", minv, akl)
+            # ∂_ab B e0 = B A_a B A_b B e0 + B A_b B A_a B e0 − B A_ab B e0
+            dd = (
+                np.einsum("nab,nb->na", bak[a], -dB_e0[b])
+                + np.einsum("nab,nb->na", bak[b], -dB_e0[a])
+                - np.einsum("nab,nb->na", bakl, c0)
+            )
+            cq2 = dd.copy()
+            beta = [0] * dim
+            beta[a] += 1
+            beta[b] += 1
+            idx = unit_basis(beta)
+            if idx is not None:
+                cq2 += minv[:, :, idx] * (_alpha_factorial(beta) / s**2)[:, None]
+            for (u, v) in ((a, b), (b, a)):
+                eps = [0] * dim
+                eps[v] = 1
+                idx = unit_basis(eps)
+                if idx is not None:
+                    # (∂_u B) ∂_v p = −B A_u B e_v / s
+                    cq2 += -np.einsum("nab,nb->na", bak[u], minv[:, :, idx]) / s[:, None]
+            t_vec = ctx.basis * hess[:, a, b][:, None]
+            vals = (
+                _pair_dot(cq2, pairs.i, q)
+                + _pair_dot(cq1[a], pairs.i, r_vec[b])
+                + _pair_dot(cq1[b], pairs.i, r_vec[a])
+                + _pair_dot(c0, pairs.i, t_vec)
+            )
+        out[alpha] = pairs.matrix(vals)
+    return out
+
+
+def rk_shape_functions(
+    x_eval, nodes, rho, order=2, window=None, derivatives=DEFAULT_DERIVATIVES, *, cond_max=COND_MAX
+):
+    """Reproducing-kernel construction of the same Ψ^[α] (Liu et al.; Kim & Kim's synchronised form).
+
+    The kernel is corrected, Ψ_I^[α](x) = C^[α](x; x_I − x) Φ_{ρ_I}(x_I − x) with the
+    correction function C^[α] = P_mᵀ(ξ_I) b^[α](x), and b^[α] fixed by the discrete
+    moment (reproduction) conditions
+
+        Σ_I Ψ_I^[α](x) P_m(ξ_I) = (α!/s^|α|) e_α   ⇔   M(x) b^[α](x) = (α!/s^|α|) e_α,
+
+    solved here by batched Cholesky (no explicit inverse), a route independent of
+    ``shape_functions(method="fast")`` that must agree with it to round-off.
+
+    Parameters and return value as ``shape_functions`` (the fast derivatives).
+    """
+    import scipy.linalg as sla  # noqa: F401  (only numpy is used below; kept explicit)
+
+    ctx = _prepare(x_eval, nodes, rho, order, window)
+    alphas = _check_derivatives(derivatives, ctx.dim, ctx.order, "fast")
+    pairs = ctx.pairs
+    m = _segment_moments(pairs.i, pairs.n_eval, ctx.basis, ctx.phi)
+    cond = _condition(m)
+    if np.any(~(cond <= cond_max)):
+        _checked_inverse(ctx, m, cond_max)  # raises with the diagnostic message
+    chol = np.linalg.cholesky(m)  # (n, k, k), lower
+    k = len(ctx.exps)
+    rhs = np.zeros((pairs.n_eval, k, len(alphas)))
+    for col, a in enumerate(alphas):
+        rhs[:, _basis_index(ctx.exps, a), col] = _alpha_factorial(a) / ctx.scale ** sum(a)
+    y = np.linalg.solve(chol, rhs)
+    b = np.linalg.solve(np.swapaxes(chol, 1, 2), y)  # (n, k, n_alpha)
+    out = {}
+    for col, a in enumerate(alphas):
+        corr = np.einsum("pk,pk->p", ctx.basis, b[pairs.i, :, col])  # C^[α](x; x_I − x)
+        out[a] = pairs.matrix(corr * ctx.phi)
+    return out
+
+
+def apply(operators, u_nodes):
+    """Apply every operator of a ``shape_functions`` dict to nodal values: α → (n_eval,) array."""
+    u = np.asarray(u_nodes, dtype=float)
+    return {a: op @ u for a, op in operators.items()}
