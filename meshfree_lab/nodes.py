@@ -28,6 +28,8 @@ __all__ = [
     "box",
     "cloud",
     "mirror_particles",
+    "box_minus_disk",
+    "disk_boundary",
 ]
 
 
@@ -367,3 +369,117 @@ def mirror_particles(points, lower, upper, width, *, axes=None):
         flip = np.concatenate([flip, *new_flip])
     n = len(pts)
     return pos[n:], src[n:], flip[n:]
+
+
+def disk_boundary(center, radius, spacing, *, fluid="outside"):
+    """Equally spaced nodes on a circle, with the normal pointing out of the domain.
+
+    Parameters
+    ----------
+    center : sequence of 2 floats
+    radius : float
+    spacing : float
+        Target arc length between neighbouring nodes; the count is
+        ``max(8, round(2π radius / spacing))`` so the circle closes exactly.
+    fluid : {"outside", "inside"}
+        Which side of the circle is the domain.  ``"outside"`` (a hole, e.g. the
+        obstacle of eq. 17): the outward normal of the domain points *into* the
+        disk, n = −(x − c)/radius.  ``"inside"`` (a disk-shaped domain):
+        n = +(x − c)/radius.
+
+    Returns
+    -------
+    points, normals : ndarray, shape (M, 2)
+    """
+    center = np.asarray(center, dtype=float)
+    if center.shape != (2,) or not np.all(np.isfinite(center)):
+        raise ValueError(f"center must be two finite coordinates (got {center!r})")
+    radius, spacing = float(radius), float(spacing)
+    if not np.isfinite(radius) or radius <= 0:
+        raise ValueError(f"radius must be positive and finite (got {radius})")
+    if not np.isfinite(spacing) or spacing <= 0:
+        raise ValueError(f"spacing must be positive and finite (got {spacing})")
+    if fluid not in ("outside", "inside"):
+        raise ValueError(f"fluid must be 'outside' (a hole) or 'inside' (a disk), got {fluid!r}")
+    m = max(8, int(np.rint(2.0 * np.pi * radius / spacing)))
+    theta = 2.0 * np.pi * np.arange(m) / m
+    radial = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    sign = -1.0 if fluid == "outside" else 1.0
+    return center + radius * radial, sign * radial
+
+
+def box_minus_disk(lower, upper, center, radius, spacing, *, interior="lattice", rng=0,
+                   names=None, jitter=0.25, clearance=0.5):
+    """Nodes of a rectangle with a circular hole, labelled, with outward normals.
+
+    The domain is Ω = [lower, upper] minus the open disk |x − center| < radius,
+    e.g. the duct with an obstacle of eq. (17): ``box_minus_disk((-3, -1), (3, 1),
+    (0, 0), 0.5, dx)``.
+
+    Construction: the nodes of :func:`box` (outer boundary and interior, with
+    the same ``interior`` placement), minus every interior node closer than
+    ``radius + clearance · spacing`` to the centre (inside the disk, or so close
+    to the circle that it would crowd the circle's nodes), plus
+    :func:`disk_boundary` nodes on the circle with arc spacing ≈ ``spacing``.
+
+    Parameters
+    ----------
+    lower, upper : sequence of 2 floats
+        Corners of the box.
+    center : sequence of 2 floats
+        Centre of the hole.
+    radius : float
+        Radius of the hole; the closed disk must lie strictly inside the box, at
+        least one spacing from its sides.
+    spacing : float
+        Node spacing Δx (outer boundary, circle, and on average inside).
+    interior : {"lattice", "jittered", "random", "sobol", "halton"}
+        Placement of the interior nodes (as in :func:`box`).
+    rng : numpy.random.Generator or int
+        Used by the scattered placements.
+    names : dict, optional
+        Renames the pieces: keys ``"left", "right", "bottom", "top", "obstacle"``.
+    jitter : float
+        Jitter amplitude in units of Δx for ``interior="jittered"``.
+    clearance : float
+        Interior nodes closer than ``clearance · spacing`` to the circle are
+        removed (default 0.5).
+
+    Returns
+    -------
+    NodeSet
+        Labels ``"left", "right", "bottom", "top"`` on the box sides (corners as in
+        :func:`box`), ``"obstacle"`` on the circle, ``"interior"`` elsewhere.  The
+        normals point out of the domain: on the obstacle that is *into* the disk,
+        n = −(x − center)/radius.
+    """
+    lower, upper = _box_bounds(lower, upper)
+    if lower.size != 2:
+        raise ValueError("box_minus_disk builds 2D node sets; lower and upper need two coordinates")
+    center = np.asarray(center, dtype=float)
+    if center.shape != (2,) or not np.all(np.isfinite(center)):
+        raise ValueError(f"center must be two finite coordinates (got {center!r})")
+    radius, spacing = float(radius), float(spacing)
+    if not np.isfinite(radius) or radius <= 0:
+        raise ValueError(f"radius must be positive and finite (got {radius})")
+    if not np.isfinite(spacing) or spacing <= 0:
+        raise ValueError(f"spacing must be positive and finite (got {spacing})")
+    gap = min(np.min(center - lower), np.min(upper - center)) - radius
+    if gap < spacing:
+        raise ValueError(
+            f"the disk (center {center.tolist()}, radius {radius}) must lie inside the box at "
+            f"least one spacing ({spacing}) from its sides (gap {gap:.3g}); move or shrink it"
+        )
+    if not 0 <= clearance < 2:
+        raise ValueError(f"clearance must lie in [0, 2) (units of spacing), got {clearance}")
+    side = {"obstacle": "obstacle"}
+    side.update(names or {})
+    box_names = {k: v for k, v in side.items() if k != "obstacle"}
+    outer = box(lower, upper, spacing, interior=interior, rng=rng, names=box_names, jitter=jitter)
+    dist = np.linalg.norm(outer.points - center, axis=1)
+    keep = outer.boundary | (dist >= radius + clearance * spacing)
+    cpts, cnrm = disk_boundary(center, radius, spacing, fluid="outside")
+    points = np.concatenate([outer.points[keep], cpts])
+    labels = np.concatenate([outer.labels[keep], np.full(len(cpts), side["obstacle"])])
+    normals = np.concatenate([outer.normals[keep], cnrm])
+    return NodeSet(points, labels.astype(str), normals, spacing)

@@ -16,6 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import (
     Basis,
+    MeshTri2,
     BilinearForm,
     ElementTriP1,
     ElementTriP2,
@@ -28,7 +29,8 @@ from skfem import (
 )
 from skfem.helpers import dot, grad
 
-__all__ = ["FemSolution", "solve", "square_mesh", "ELEMENTS"]
+__all__ = ["FemSolution", "solve", "square_mesh", "ELEMENTS", "duct_mesh", "duct_flow",
+           "DuctFemSolution"]
 
 ELEMENTS = {"P1": ElementTriP1, "P2": ElementTriP2}
 
@@ -203,3 +205,256 @@ def solve(mesh, f, *, reaction=0.0, dirichlet=None, dirichlet_where=None, neuman
     else:
         u = skfem_solve(A, b)
     return FemSolution(mesh, basis, np.asarray(u, dtype=float), element)
+
+
+
+# ---------------------------------------------------------------------------------------------
+# the duct with a circular obstacle, eq. (17)
+# ---------------------------------------------------------------------------------------------
+def _ogrid(n, nr, a, radius):
+    """Vertices (P, 2) and quads (Q, 4) of the O-grid between the circle and the square [-a, a]²."""
+    t = np.arange(4 * n) / n  # perimeter parameter, one unit per side of the square
+    side, frac = np.divmod(t, 1.0)
+    side = side.astype(int)
+    sq = np.empty((4 * n, 2))
+    # side 0: right (x = a, y up), 1: top (x leftwards), 2: left (y down), 3: bottom (x rightwards)
+    lin = -a + 2 * a * frac
+    sq[side == 0] = np.stack([np.full(np.sum(side == 0), a), lin[side == 0]], 1)
+    sq[side == 1] = np.stack([-lin[side == 1], np.full(np.sum(side == 1), a)], 1)
+    sq[side == 2] = np.stack([np.full(np.sum(side == 2), -a), -lin[side == 2]], 1)
+    sq[side == 3] = np.stack([lin[side == 3], np.full(np.sum(side == 3), -a)], 1)
+    theta = -np.pi / 4 + 0.5 * np.pi * t  # equiangular nodes on the circle
+    circ = radius * np.stack([np.cos(theta), np.sin(theta)], 1)
+    s = np.linspace(0.0, 1.0, nr + 1)
+    pts = circ[None, :, :] + s[:, None, None] * (sq - circ)[None, :, :]  # (nr+1, 4n, 2)
+    idx = np.arange((nr + 1) * 4 * n).reshape(nr + 1, 4 * n)
+    nxt = np.roll(idx, -1, axis=1)
+    quads = np.stack([idx[:-1], idx[1:], nxt[1:], nxt[:-1]], axis=-1).reshape(-1, 4)
+    return pts.reshape(-1, 2), quads
+
+
+def _block(x0, x1, y0, y1, nx, ny):
+    """Vertices and quads of a structured rectangle block."""
+    xs, ys = np.linspace(x0, x1, nx + 1), np.linspace(y0, y1, ny + 1)
+    g = np.meshgrid(xs, ys, indexing="ij")
+    pts = np.stack([g[0].ravel(), g[1].ravel()], 1)
+    idx = np.arange((nx + 1) * (ny + 1)).reshape(nx + 1, ny + 1)
+    quads = np.stack([idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]], -1).reshape(-1, 4)
+    return pts, quads
+
+
+def duct_mesh(n=16, *, half_length=3.0, half_height=1.0, radius=0.5, element="P2"):
+    """A triangle mesh of the duct (−L, L) × (−H, H) minus the disk |x| < R that resolves the circle.
+
+    Construction (a multi-block structured mesh, no external mesher):
+
+    * an **O-grid** between the circle and the square [−H, H]²: 4n equiangular
+      nodes on the circle, 4n equally spaced nodes on the square (n per side, so
+      the square's top and bottom sides are pieces of the duct walls), joined by
+      straight rays and ``nr = max(2, round(n (H − R)/(πR/4 + H)))`` equal radial
+      steps — the linear transfinite blend X(t, s) = (1 − s) C(t) + s S(t);
+    * two **tensor blocks** [−L, −H] × [−H, H] and [H, L] × [−H, H] with n cells
+      across and cells of width ≈ 2H/n along the duct;
+    * every quadrilateral split into two triangles, duplicate interface vertices
+      merged, all triangles oriented counter-clockwise.
+
+    For ``element="P2"`` the mesh is returned as a quadratic ``MeshTri2`` whose
+    boundary edges on the circle have their midpoint node moved onto the circle,
+    so scikit-fem's isoparametric mapping makes those elements curved (the boundary
+    is then approximated to O(h³) instead of the O(h²) of straight chords, which
+    would cap P2 at second order).  ``"P1"`` returns the straight-sided ``MeshTri``
+    (its vertices on the circle are exact; the chords cut O(h²) slivers off the
+    disk, consistent with P1 accuracy).
+
+    Parameters
+    ----------
+    n : int
+        Cells across the duct height (mesh size h = 2H/n), n ≥ 4.
+    half_length, half_height, radius : float
+        L, H, R with 0 < R < H < L (eq. 17: 3, 1, 1/2).
+    element : {"P1", "P2"}
+
+    Returns
+    -------
+    skfem.MeshTri or skfem.MeshTri2
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 4:
+        raise ValueError(f"n must be an integer >= 4 cells across the duct (got {n!r})")
+    if element not in ELEMENTS:
+        raise ValueError(f"element must be one of {sorted(ELEMENTS)}, got {element!r}")
+    L, H, R = float(half_length), float(half_height), float(radius)
+    if not 0 < R < H < L:
+        raise ValueError(f"need 0 < radius < half_height < half_length (got {R}, {H}, {L})")
+    n = int(n)
+    nr = max(2, int(round(n * (H - R) / (np.pi * R / 4 + H))))
+    nx = max(1, int(round((L - H) / (2 * H / n))))
+    parts = [_ogrid(n, nr, H, R), _block(H, L, -H, H, nx, n), _block(-L, -H, -H, H, nx, n)]
+    pts, quads, off = [], [], 0
+    for p, q in parts:
+        pts.append(p)
+        quads.append(q + off)
+        off += len(p)
+    pts, quads = np.concatenate(pts), np.concatenate(quads)
+    key = np.round(pts / (1e-9 * L)).astype(np.int64)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    pts, quads = pts[first], inverse.ravel()[quads]
+    tri = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    d1, d2 = pts[tri[:, 1]] - pts[tri[:, 0]], pts[tri[:, 2]] - pts[tri[:, 0]]
+    area2 = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    if np.any(np.abs(area2) < 1e-14 * L * L):
+        raise RuntimeError("degenerate triangle in the duct mesh")  # pragma: no cover
+    flip = area2 < 0
+    tri[flip] = tri[flip][:, [0, 2, 1]]
+    mesh = MeshTri(np.ascontiguousarray(pts.T), np.ascontiguousarray(tri.T))
+    if element == "P1":
+        return mesh
+    mesh2 = MeshTri2.from_mesh(mesh)
+    doflocs = mesh2.doflocs.copy()
+    bf = mesh.boundary_facets()
+    ends = mesh.p[:, mesh.facets[:, bf]]  # (2, 2, nb)
+    on_circle = np.all(np.abs(np.linalg.norm(ends, axis=0) - R) < 1e-9 * R, axis=0)
+    col = mesh.nvertices + bf[on_circle]
+    mid = doflocs[:, col]
+    doflocs[:, col] = R * mid / np.linalg.norm(mid, axis=0)
+    return MeshTri2(np.ascontiguousarray(doflocs), np.ascontiguousarray(mesh2.t))
+
+
+@dataclass
+class DuctFemSolution(FemSolution):
+    """FEM stream function ψ_h of the duct flow (17), with the velocity (u, v) = (∂ψ/∂y, −∂ψ/∂x).
+
+    Attributes (besides those of ``FemSolution``)
+    ---------------------------------------------
+    half_length, half_height, radius : float
+        The domain (−L, L) × (−H, H) minus the disk of radius R at the origin.
+    h : float
+        Mesh size 2H/n.
+    wall_time : float
+        Seconds for mesh, assembly and solve.
+    """
+
+    half_length: float = 3.0
+    half_height: float = 1.0
+    radius: float = 0.5
+    h: float = 0.0
+    wall_time: float = 0.0
+
+    def in_domain(self, points, tol=1e-10):
+        """Boolean mask (N,): inside the closed box and outside the open disk."""
+        pts = np.asarray(points, dtype=float)
+        inside_box = (np.abs(pts[:, 0]) <= self.half_length + tol) & (
+            np.abs(pts[:, 1]) <= self.half_height + tol)
+        return inside_box & (np.linalg.norm(pts, axis=1) >= self.radius - tol)
+
+    def _check_points(self, points):
+        pts = np.asarray(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2:
+            raise ValueError(f"points must have shape (N, 2), got {pts.shape}")
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("points contain non-finite coordinates")
+        bad = ~self.in_domain(pts)
+        if np.any(bad):
+            k = int(np.flatnonzero(bad)[0])
+            where = ("inside the obstacle" if np.linalg.norm(pts[k]) < self.radius
+                     else "outside the duct")
+            raise ValueError(
+                f"{int(bad.sum())} point(s) lie outside the flow domain; first: point {k} at "
+                f"{pts[k].tolist()} is {where} (domain: |x| <= {self.half_length}, "
+                f"|y| <= {self.half_height}, x² + y² >= {self.radius}²); no extrapolation"
+            )
+        return pts
+
+    def _locate(self, pts, k=8):
+        """Element containing each point, O(N log N).
+
+        Candidates are the k nearest element centroids; the test uses the
+        straight triangle through each element's three vertices (barycentric
+        coordinates).  On the circle the curved P2 element lies inside its
+        straight triangle (the chord cuts into the disk), so every point of the
+        flow domain is found, and the isoparametric inverse map is then run only
+        on the element that contains the point.
+        """
+        if not hasattr(self, "_tree"):
+            from scipy.spatial import cKDTree
+
+            tri = self.mesh.p[:, self.mesh.t[:3]]  # (2, 3, nelem)
+            self._tri = np.transpose(tri, (2, 1, 0)).copy()  # (nelem, 3, 2)
+            self._tree = cKDTree(self._tri.mean(axis=1))
+        cells = np.full(len(pts), -1)
+        todo = np.arange(len(pts))
+        nelem = len(self._tri)
+        for kk in (k, 4 * k, 16 * k):
+            if todo.size == 0:
+                break
+            kk = min(kk, nelem)
+            cand = self._tree.query(pts[todo], kk)[1].reshape(len(todo), kk)
+            v = self._tri[cand]  # (n, kk, 3, 2)
+            e1, e2 = v[:, :, 1] - v[:, :, 0], v[:, :, 2] - v[:, :, 0]
+            d = pts[todo][:, None, :] - v[:, :, 0]
+            det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+            l1 = (d[..., 0] * e2[..., 1] - d[..., 1] * e2[..., 0]) / det
+            l2 = (e1[..., 0] * d[..., 1] - e1[..., 1] * d[..., 0]) / det
+            eps = 1e-10
+            inside = (l1 >= -eps) & (l2 >= -eps) & (1 - l1 - l2 >= -eps)
+            found = inside.any(axis=1)
+            cells[todo[found]] = cand[found, inside[found].argmax(axis=1)]
+            todo = todo[~found]
+        if todo.size:
+            raise ValueError(
+                f"{todo.size} point(s) are not covered by the mesh; first: {pts[todo[0]].tolist()}"
+            )
+        return cells
+
+    def _probe(self, points):
+        pts = self._check_points(points)
+        cells = self._locate(pts)
+        loc = self.basis.mapping.invF(pts.T[:, :, None], tind=cells)
+        fields = [self.basis.elem.gbasis(self.basis.mapping, loc, k, tind=cells)[0]
+                  for k in range(self.basis.Nbfun)]
+        return fields, self.basis.element_dofs[:, cells]
+
+    def psi(self, points):
+        """ψ_h at points (N, 2) → (N,); ValueError for points outside the flow domain."""
+        return self.u(points)
+
+    def velocity(self, points):
+        """(u, v) = (∂ψ_h/∂y, −∂ψ_h/∂x) at points (N, 2) → (N, 2)."""
+        g = self.grad(points)
+        return np.stack([g[:, 1], -g[:, 0]], axis=1)
+
+
+def duct_flow(n=16, *, element="P2", half_length=3.0, half_height=1.0, radius=0.5):
+    """FEM reference for the duct flow (17): Δψ = 0, ψ = 0 on the circle, ψ = y outside.
+
+    Solved with :func:`solve` (f = 0, Dirichlet data everywhere) on
+    :func:`duct_mesh` (isoparametric curved P2 elements on the circle for
+    ``element="P2"``).
+
+    Parameters
+    ----------
+    n : int
+        Cells across the duct, h = 2H/n.
+    element : {"P1", "P2"}
+    half_length, half_height, radius : float
+        L, H, R of the domain (−L, L) × (−H, H) minus the disk of radius R.
+
+    Returns
+    -------
+    DuctFemSolution
+        ``.psi(points)``, ``.velocity(points)`` for points (N, 2) in the domain.
+    """
+    import time
+
+    t0 = time.perf_counter()
+    mesh = duct_mesh(n, half_length=half_length, half_height=half_height, radius=radius,
+                     element=element)
+    mid = 0.5 * (radius + half_height)
+
+    def g(points):
+        # Dirichlet data are only evaluated at boundary dofs: 0 on the circle, y outside
+        return np.where(np.linalg.norm(points, axis=1) < mid, 0.0, points[:, 1])
+
+    sol = solve(mesh, lambda p: np.zeros(len(p)), dirichlet=g, element=element)
+    wall = time.perf_counter() - t0
+    return DuctFemSolution(sol.mesh, sol.basis, sol.coefficients, element, float(half_length),
+                           float(half_height), float(radius), 2 * half_height / n, wall)
