@@ -6,8 +6,8 @@ No computing module imports this one; notebooks do.
 from __future__ import annotations
 
 import matplotlib
-
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 import numpy as np
 
 from meshfree_lab.rates import fit_rate
@@ -49,6 +49,9 @@ def finish(ax, xlabel, ylabel, title=None, legend=None):
     """Label an axes (every axis labelled: units or "dimensionless") and add a legend."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
+    for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
+        if scale == "log":  # minor-tick labels of short log axes overlap; keep the decades
+            axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     if title:
         ax.set_title(title)
     handles, _ = ax.get_legend_handles_labels()

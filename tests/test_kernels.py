@@ -169,3 +169,33 @@ def test_get_kernel_names_and_params():
 def test_bad_input_names_the_argument(call, word):
     with pytest.raises(ValueError, match=word):
         call()
+
+
+def test_box_delta_limit():
+    """(1): smoothing with a box of width ε recovers f with error f''ε²/24 + O(ε⁴)."""
+    from meshfree_lab.rates import fit_rate
+
+    x0 = 0.7
+    eps = np.array([0.4, 0.2, 0.1, 0.05])
+    avg = np.array([integrate.quad(np.sin, x0 - e / 2, x0 + e / 2)[0] / e for e in eps])
+    err = np.abs(avg - np.sin(x0))
+    assert fit_rate(eps, err) == pytest.approx(2.0, abs=0.02)
+    assert err[-1] == pytest.approx(np.sin(x0) * eps[-1] ** 2 / 24, rel=1e-3)
+
+
+@pytest.mark.parametrize("make", [lambda d: Gaussian(d, truncate=np.inf), CubicSpline, QuarticSpline,
+                                  lambda d: KimKimWindow(d, j=4), WendlandC2])
+def test_kernel_estimate_is_second_order(make):
+    """(2): ⟨f⟩ − f = ½ μ₂ f'' h² + O(h⁴) for every symmetric positive kernel."""
+    from meshfree_lab.rates import fit_rate
+
+    k = make(1)
+    R = min(k.support, 8.0)
+    x0 = 0.3
+    hs = np.array([0.2, 0.1, 0.05])
+    est = [integrate.quad(lambda s: np.cos(x0 + s) * k(abs(s), h), -R * h, R * h, points=[0.0],
+                          epsabs=1e-14, epsrel=1e-13, limit=200)[0] for h in hs]
+    err = np.abs(np.array(est) - np.cos(x0))
+    mu2 = integrate.quad(lambda s: s * s * k(abs(s), 1.0), -R, R, points=[0.0])[0]
+    assert fit_rate(hs, err) == pytest.approx(2.0, abs=0.05)
+    assert err[-1] == pytest.approx(0.5 * mu2 * np.cos(x0) * hs[-1] ** 2, rel=0.01)
