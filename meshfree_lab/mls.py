@@ -164,17 +164,54 @@ def polynomial_basis(xi, order):
 @dataclass
 class _Context:
     pairs: Pairs
+    counts: np.ndarray  # (n_eval,) neighbours per evaluation point
+    starts: np.ndarray | None  # segment starts of the sorted pairs (None if an empty segment)
     dim: int
     order: int
-    exps: np.ndarray  # (k, dim)
+    exps: np.ndarray  # (k, dim) basis exponents, degree <= m
+    exps2: np.ndarray  # (K2, dim) moment exponents, degree <= 2m
+    sum_index: np.ndarray  # (k, k): row of exps2 holding β_a + β_b
     scale: np.ndarray  # (n_eval,) reference scale s(x)
     rho_pair: np.ndarray  # (P,) rho of the node of each pair
-    xi: np.ndarray  # (P, dim) = (x_I - x)/s
-    basis: np.ndarray  # (P, k)
-    phi: np.ndarray  # (P,)
+    powers: list  # powers[d][e] = ξ_d ** e, arrays (P,)
+    basis: np.ndarray  # (k, P): ξ_I^β, contiguous per monomial
+    phi: np.ndarray  # (P,) window values Φ_{ρ_I}(x_I − x)
     window: Kernel
     x_eval: np.ndarray
     nodes: np.ndarray
+
+    def monomial(self, beta):
+        """ξ^β for every pair, shape (P,) (may be a view of a cached power: do not modify)."""
+        v = None
+        for d in range(self.dim):
+            if beta[d]:
+                p = self.powers[d][beta[d]]
+                v = p if v is None else v * p
+        return self.powers[0][0] if v is None else v
+
+    def segsum(self, values):
+        """Σ over the pairs of each evaluation point: (P,) -> (n_eval,)."""
+        if self.starts is not None:
+            return np.add.reduceat(values, self.starts)
+        return np.bincount(self.pairs.i, weights=values, minlength=self.pairs.n_eval)
+
+    def moments(self, weight):
+        """Σ_I P_m(ξ_I) P_mᵀ(ξ_I) weight_I per evaluation point, shape (n_eval, k, k).
+
+        Uses M_ab = μ_{β_a+β_b}: only the (n+2m choose n) distinct moments are summed.
+        """
+        mu = np.empty((len(self.exps2), self.pairs.n_eval))
+        for g, gamma in enumerate(self.exps2):
+            mu[g] = self.segsum(weight * self.monomial(gamma))
+        return np.ascontiguousarray(np.moveaxis(mu[self.sum_index], 2, 0))
+
+    def pair_dot(self, coef, vec):
+        """Per pair p: coef[i_p] · vec[:, p] for coef (n_eval, k) and vec (k, P)."""
+        coef_t = np.ascontiguousarray(np.asarray(coef).T)
+        out = np.repeat(coef_t[0], self.counts) * vec[0]
+        for c in range(1, len(coef_t)):
+            out += np.repeat(coef_t[c], self.counts) * vec[c]
+        return out
 
 
 def _check_window(window, dim):
@@ -231,27 +268,33 @@ def _prepare(x_eval, nodes, rho, order, window, *, check_counts=True):
             f"inside the window support but the degree-{order} basis in {dim}D needs at least {k} "
             f"({int(np.sum(counts < k))} point(s) affected); increase rho or lower order"
         )
+    starts = None
+    if len(pairs) and np.all(counts > 0):
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     rho_pair = rho[pairs.j]
-    sum_rho = np.bincount(pairs.i, weights=rho_pair, minlength=len(x_eval))
-    scale = sum_rho / np.maximum(counts, 1)
-    scale = np.where(counts > 0, scale, 1.0)
-    xi = pairs.dx / scale[pairs.i][:, None]
-    basis = polynomial_basis(xi, order)
+    if np.all(rho == rho[0]) if rho.size else True:
+        scale = np.full(len(x_eval), rho[0] if rho.size else 1.0)
+        xi = pairs.dx / scale[0]
+    else:
+        sum_rho = np.bincount(pairs.i, weights=rho_pair, minlength=len(x_eval))
+        scale = np.where(counts > 0, sum_rho / np.maximum(counts, 1), 1.0)
+        xi = pairs.dx / np.repeat(scale, counts)[:, None]
+    powers = []
+    for d in range(dim):
+        col = [np.ones(len(xi))]
+        x_d = np.ascontiguousarray(xi[:, d])
+        for _ in range(2 * order):
+            col.append(col[-1] * x_d if len(col) > 1 else x_d)
+        powers.append(col)
+    exps2 = basis_exponents(dim, 2 * order)
+    lookup = {tuple(e): g for g, e in enumerate(exps2.tolist())}
+    sum_index = np.array([[lookup[tuple(a + b)] for b in exps] for a in exps], dtype=np.int64)
     phi = window(pairs.r, rho_pair)
-    return _Context(pairs, dim, order, exps, scale, rho_pair, xi, basis, phi, window, x_eval, nodes)
-
-
-def _segment_moments(i, n_eval, basis, weight):
-    """Σ over pairs of basis_a basis_b weight, per evaluation point: (n_eval, k, k)."""
-    k = basis.shape[1]
-    out = np.empty((n_eval, k, k))
-    for a in range(k):
-        wa = basis[:, a] * weight
-        for b in range(a, k):
-            s = np.bincount(i, weights=wa * basis[:, b], minlength=n_eval)
-            out[:, a, b] = s
-            out[:, b, a] = s
-    return out
+    ctx = _Context(pairs, counts, starts, dim, order, exps, exps2, sum_index, scale, rho_pair,
+                   powers, np.empty((k, len(pairs))), phi, window, x_eval, nodes)
+    for c, beta in enumerate(exps):
+        ctx.basis[c] = ctx.monomial(beta)
+    return ctx
 
 
 def _condition(m):
@@ -265,21 +308,46 @@ def _condition(m):
     return cond
 
 
+def _frobenius_condition(m, minv):
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.sqrt(np.einsum("nij,nij->n", m, m) * np.einsum("nij,nij->n", minv, minv))
+
+
+def _raise_bad_moments(ctx, m, bad, cond_f, cond_max):
+    idx = np.flatnonzero(bad)
+    cond2 = _condition(m[idx])
+    first = int(idx[0])
+    worst = int(idx[np.argmax(cond2)])
+    raise ValueError(
+        f"moment matrix M(x) is singular or ill-conditioned at {idx.size} evaluation point(s); "
+        f"first: point {first} at {ctx.x_eval[first].tolist()} with cond2(M) = {cond2[0]:.3e} "
+        f"(threshold cond_max = {cond_max:.1e} on the Frobenius condition number "
+        f"‖M‖_F‖M⁻¹‖_F = {cond_f[first]:.3e}; worst: point {worst}, cond2 = {cond2.max():.3e}). "
+        f"Its {int(ctx.counts[first])} neighbours are not P_{ctx.order}-unisolvent "
+        f"(e.g. collinear, or on a conic for m = 2): increase rho, perturb the nodes or lower order"
+    )
+
+
 def _checked_inverse(ctx, m, cond_max):
-    cond = _condition(m)
-    bad = ~(cond <= cond_max)
-    if np.any(bad):
-        idx = np.flatnonzero(bad)
-        worst = int(idx[np.argmax(np.where(np.isfinite(cond[idx]), cond[idx], np.inf))])
-        first = int(idx[0])
-        raise ValueError(
-            f"moment matrix M(x) is singular or ill-conditioned at {idx.size} evaluation point(s); "
-            f"first: point {first} at {ctx.x_eval[first].tolist()} with cond(M) = {cond[first]:.3e} "
-            f"(threshold cond_max = {cond_max:.1e}; worst: point {worst}, cond = {cond[worst]:.3e}). "
-            f"Its {int(ctx.pairs.counts()[first])} neighbours are not P_{ctx.order}-unisolvent "
-            f"(e.g. collinear, or on a conic for m = 2): increase rho, perturb the nodes or lower order"
-        )
-    return np.linalg.inv(m), cond
+    """Batched M⁻¹ with a cheap conditioning check.
+
+    The check uses κ_F(M) = ‖M‖_F ‖M⁻¹‖_F, which bounds the 2-norm condition number
+    (κ₂ ≤ κ_F ≤ k κ₂) and costs two dot products per point once M⁻¹ is known.
+    """
+    try:
+        with np.errstate(all="ignore"):
+            minv = np.linalg.inv(m)
+        cond_f = _frobenius_condition(m, minv)
+    except np.linalg.LinAlgError:  # an exactly singular matrix somewhere in the batch
+        cond2 = _condition(m)
+        cond_f = np.where(np.isfinite(cond2), cond2, np.inf)
+        minv = None
+    bad = ~(cond_f <= cond_max)
+    if minv is None or np.any(bad):
+        if not np.any(bad):  # LinAlgError but every cond finite: cannot happen for SPD batches
+            bad = ~np.isfinite(cond_f)
+        _raise_bad_moments(ctx, m, bad, cond_f, cond_max)
+    return minv, cond_f
 
 
 def moment_matrices(x_eval, nodes, rho, order=2, window=None):
@@ -301,7 +369,7 @@ def moment_matrices(x_eval, nodes, rho, order=2, window=None):
         The reference scale s(x) of each evaluation point.
     """
     ctx = _prepare(x_eval, nodes, rho, order, window, check_counts=False)
-    return _segment_moments(ctx.pairs.i, ctx.pairs.n_eval, ctx.basis, ctx.phi), ctx.scale
+    return ctx.moments(ctx.phi), ctx.scale
 
 
 def moment_condition(x_eval, nodes, rho, order=2, window=None):
@@ -364,14 +432,6 @@ def _basis_index(exps, alpha):
 
 def _alpha_factorial(alpha):
     return float(np.prod([math.factorial(v) for v in alpha]))
-
-
-def _pair_dot(coef, i, vec):
-    """Per pair p: coef[i[p]] · vec[p] for coef (n_eval, k) and vec (P, k)."""
-    out = coef[i, 0] * vec[:, 0]
-    for c in range(1, vec.shape[1]):
-        out += coef[i, c] * vec[:, c]
-    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -438,16 +498,16 @@ def shape_functions(
     ctx = _prepare(x_eval, nodes, rho, order, window)
     alphas = _check_derivatives(derivatives, ctx.dim, ctx.order, method)
     pairs = ctx.pairs
-    m = _segment_moments(pairs.i, pairs.n_eval, ctx.basis, ctx.phi)
+    m = ctx.moments(ctx.phi)
     minv, cond = _checked_inverse(ctx, m, cond_max)
-    q = ctx.basis * ctx.phi[:, None]  # (P, k): P_m(ξ_I) Φ_I
+    q = ctx.basis * ctx.phi  # (k, P): P_m(ξ_I) Φ_I
     out = {}
     if method == "fast":
         for a in alphas:
             c = _basis_index(ctx.exps, a)
             fac = _alpha_factorial(a) / ctx.scale ** sum(a)  # (n_eval,)
             coef = minv[:, c, :] * fac[:, None]  # row e_αᵀ M⁻¹ (M symmetric)
-            out[a] = pairs.matrix(_pair_dot(coef, pairs.i, q))
+            out[a] = pairs.matrix(ctx.pair_dot(coef, q))
     else:
         out = _exact(ctx, alphas, minv, q)
     if return_info:
@@ -497,7 +557,7 @@ def _exact(ctx, alphas, minv, q):
     out = {}
     if not need1:
         for a in alphas:
-            out[a] = pairs.matrix(_pair_dot(c0, pairs.i, q))
+            out[a] = pairs.matrix(ctx.pair_dot(c0, q))
         return out
     grad, hess = _window_derivatives(ctx, need2)
     # ∂_k p(0): e_{β=ε_k}/s, absent when m = 0; ∂_kl p(0): β!/s² at β = ε_k + ε_l
@@ -505,7 +565,7 @@ def _exact(ctx, alphas, minv, q):
         hit = np.flatnonzero(np.all(exps == np.asarray(beta), axis=1))
         return int(hit[0]) if hit.size else None
 
-    ak = [_segment_moments(pairs.i, n, ctx.basis, grad[:, a]) for a in range(dim)]  # ∂_k M
+    ak = [ctx.moments(grad[:, a]) for a in range(dim)]  # ∂_k M
     bak = [np.einsum("nab,nbc->nac", minv, A) for A in ak]  # B A_k
     dB_e0 = [-np.einsum("nab,nb->na", X, c0) for X in bak]  # ∂_k B e0 = −B A_k B e0
     # first-derivative coefficient of q: B ∂_k p + ∂_k B e0
@@ -518,18 +578,18 @@ def _exact(ctx, alphas, minv, q):
         if idx is not None:
             v += minv[:, :, idx] / s[:, None]
         cq1.append(v)
-    r_vec = [ctx.basis * grad[:, a][:, None] for a in range(dim)]  # p_I ∂_k Φ_I
+    r_vec = [ctx.basis * grad[:, a] for a in range(dim)]  # p_I ∂_k Φ_I
     for alpha in alphas:
         order = sum(alpha)
         if order == 0:
-            vals = _pair_dot(c0, pairs.i, q)
+            vals = ctx.pair_dot(c0, q)
         elif order == 1:
             a = int(np.flatnonzero(alpha)[0])
-            vals = _pair_dot(cq1[a], pairs.i, q) + _pair_dot(c0, pairs.i, r_vec[a])
+            vals = ctx.pair_dot(cq1[a], q) + ctx.pair_dot(c0, r_vec[a])
         else:
             nz = [d for d in range(dim) for _ in range(alpha[d])]
             a, b = nz
-            akl = _segment_moments(pairs.i, n, ctx.basis, hess[:, a, b])
+            akl = ctx.moments(hess[:, a, b])
             bakl = np.einsum("nab,nbc->nac", minv, akl)
             # ∂_ab B e0 = B A_a B A_b B e0 + B A_b B A_a B e0 − B A_ab B e0
             dd = (
@@ -551,12 +611,12 @@ def _exact(ctx, alphas, minv, q):
                 if idx is not None:
                     # (∂_u B) ∂_v p = −B A_u B e_v / s
                     cq2 += -np.einsum("nab,nb->na", bak[u], minv[:, :, idx]) / s[:, None]
-            t_vec = ctx.basis * hess[:, a, b][:, None]
+            t_vec = ctx.basis * hess[:, a, b]
             vals = (
-                _pair_dot(cq2, pairs.i, q)
-                + _pair_dot(cq1[a], pairs.i, r_vec[b])
-                + _pair_dot(cq1[b], pairs.i, r_vec[a])
-                + _pair_dot(c0, pairs.i, t_vec)
+                ctx.pair_dot(cq2, q)
+                + ctx.pair_dot(cq1[a], r_vec[b])
+                + ctx.pair_dot(cq1[b], r_vec[a])
+                + ctx.pair_dot(c0, t_vec)
             )
         out[alpha] = pairs.matrix(vals)
     return out
@@ -583,10 +643,10 @@ def rk_shape_functions(
     ctx = _prepare(x_eval, nodes, rho, order, window)
     alphas = _check_derivatives(derivatives, ctx.dim, ctx.order, "fast")
     pairs = ctx.pairs
-    m = _segment_moments(pairs.i, pairs.n_eval, ctx.basis, ctx.phi)
+    m = ctx.moments(ctx.phi)
     cond = _condition(m)
     if np.any(~(cond <= cond_max)):
-        _checked_inverse(ctx, m, cond_max)  # raises with the diagnostic message
+        _raise_bad_moments(ctx, m, ~(cond <= cond_max), cond, cond_max)
     chol = np.linalg.cholesky(m)  # (n, k, k), lower
     k = len(ctx.exps)
     rhs = np.zeros((pairs.n_eval, k, len(alphas)))
@@ -596,7 +656,7 @@ def rk_shape_functions(
     b = np.linalg.solve(np.swapaxes(chol, 1, 2), y)  # (n, k, n_alpha)
     out = {}
     for col, a in enumerate(alphas):
-        corr = np.einsum("pk,pk->p", ctx.basis, b[pairs.i, :, col])  # C^[α](x; x_I − x)
+        corr = ctx.pair_dot(b[:, :, col], ctx.basis)  # C^[α](x; x_I − x)
         out[a] = pairs.matrix(corr * ctx.phi)
     return out
 
