@@ -379,8 +379,10 @@ def disk_boundary(center, radius, spacing, *, fluid="outside"):
     center : sequence of 2 floats
     radius : float
     spacing : float
-        Target arc length between neighbouring nodes; the count is
-        ``max(8, round(2π radius / spacing))`` so the circle closes exactly.
+        Target arc length between neighbouring nodes; the count is the multiple of
+        four nearest to 2π radius / spacing (at least 8), so the circle closes exactly
+        and the nodes are symmetric under reflection in both axes through the
+        centre (the first node is at angle 0).
     fluid : {"outside", "inside"}
         Which side of the circle is the domain.  ``"outside"`` (a hole, e.g. the
         obstacle of eq. 17): the outward normal of the domain points *into* the
@@ -401,7 +403,7 @@ def disk_boundary(center, radius, spacing, *, fluid="outside"):
         raise ValueError(f"spacing must be positive and finite (got {spacing})")
     if fluid not in ("outside", "inside"):
         raise ValueError(f"fluid must be 'outside' (a hole) or 'inside' (a disk), got {fluid!r}")
-    m = max(8, int(np.rint(2.0 * np.pi * radius / spacing)))
+    m = max(8, 4 * int(np.rint(0.5 * np.pi * radius / spacing)))
     theta = 2.0 * np.pi * np.arange(m) / m
     radial = np.stack([np.cos(theta), np.sin(theta)], axis=1)
     sign = -1.0 if fluid == "outside" else 1.0

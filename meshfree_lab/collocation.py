@@ -1,0 +1,449 @@
+"""Meshfree point collocation for the Poisson problem with mixed boundary conditions (section 4).
+
+The problem of section 4 is
+
+    −Δu = f in Ω,      u = g on Γ_D,      ∂u/∂n = h on Γ_N,
+
+with n the outward unit normal.  The discrete solution is U(X) = Σ_j u_j Ψ_j^[0,0](X)
+with the MLS shape functions and Kim & Kim's fast derivatives Ψ^[α]
+(``meshfree_lab.mls.shape_functions``).  Collocating the equations at the nodes gives
+one row per node (the rows printed in section 4):
+
+    −Σ_j u_j (Ψ_j^[2,0] + Ψ_j^[0,2])(X_I) = f(X_I)            X_I ∈ Λ_i (interior nodes)
+     Σ_j u_j (Ψ_j^[1,0], Ψ_j^[0,1])(X_I) · n(X_I) = h(X_I)     X_I ∈ Λ_N (Neumann nodes)
+     Σ_j u_j Ψ_j^[0,0](X_I) = g(X_I)                           X_I ∈ Λ_D (Dirichlet nodes)
+
+(the paper names the node sets Λ_i, Λ_n, Λ_d in the equations and Λ_i, Λ_N, Λ_D in the
+text that follows; they are the same sets).  Each block is a row selection of a sparse
+operator (CSR, n_nodes columns); stacking the three blocks gives the square sparse
+system A u = b, solved by a sparse LU (``scipy.sparse.linalg.splu``) or, for large
+systems, by GMRES / BiCGSTAB with an incomplete-LU preconditioner.
+
+Support radius rule
+-------------------
+``rho=None`` uses ρ = ``rho_factor`` · Δx with the default ``rho_factor`` of
+``DEFAULT_RHO_FACTOR`` (order m → factor): 3.0 for m = 2, 4.0 for m = 3, 4.5 for
+m = 4 (Kim–Kim window, support ρ).  A corner node sees only a quarter disk of radius
+ρ, which must hold well over k = (m+1)(m+2)/2 nodes for a well-conditioned moment
+matrix; these factors are the smallest multiples that pass on lattices and on
+jittered and Halton clouds in the chapter's study of ρ/Δx (book/06).
+"""
+
+from __future__ import annotations
+
+import inspect
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from meshfree_lab.mls import shape_functions
+from meshfree_lab.nodes import NodeSet
+
+__all__ = ["solve_poisson", "CollocationSolution", "assemble", "CollocationSystem",
+           "DEFAULT_RHO_FACTOR", "default_rho"]
+
+#: ρ/Δx used when ``rho`` is not given, per polynomial order m
+DEFAULT_RHO_FACTOR = {1: 2.5, 2: 3.0, 3: 4.0, 4: 4.5, 5: 5.5, 6: 6.5}
+
+#: systems whose estimated 1-norm condition number exceeds this are refused as singular
+COND_SINGULAR = 1e13
+
+
+def default_rho(spacing, order):
+    """The default support radius ρ = ``DEFAULT_RHO_FACTOR[order]`` · Δx (see module docstring)."""
+    if order not in DEFAULT_RHO_FACTOR:
+        raise ValueError(f"no default rho for order {order}; pass rho explicitly")
+    return DEFAULT_RHO_FACTOR[order] * float(spacing)
+
+
+# ---------------------------------------------------------------------------------------------
+# data
+# ---------------------------------------------------------------------------------------------
+def _as_field(name, fn, points, normals=None):
+    """Evaluate a datum (callable or scalar) at points (N, 2) → (N,), checked."""
+    n = len(points)
+    if fn is None:
+        return np.zeros(n)
+    if callable(fn):
+        if normals is not None and _n_positional(fn) >= 2:
+            val = fn(points, normals)
+        else:
+            val = fn(points)
+    else:
+        val = fn
+    try:
+        val = np.broadcast_to(np.asarray(val, dtype=float), (n,)).copy()
+    except ValueError:
+        raise ValueError(f"{name} must return one value per point, shape ({n},); got shape "
+                         f"{np.shape(val)}") from None
+    if not np.all(np.isfinite(val)):
+        raise ValueError(f"{name} returned non-finite values (NaN or inf)")
+    return val
+
+
+def _n_positional(fn):
+    """Number of positional parameters a callable accepts (2 or more means h(points, normals))."""
+    try:
+        sig = inspect.signature(fn)
+    except (TypeError, ValueError):
+        return 1
+    kinds = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+    params = list(sig.parameters.values())
+    if any(p.kind == inspect.Parameter.VAR_POSITIONAL for p in params):
+        return 2
+    return sum(p.kind in kinds for p in params)
+
+
+def _neumann_mask(nodes, neumann_labels, neumann_mask):
+    if neumann_mask is not None and neumann_labels:
+        raise ValueError("give either neumann_labels or neumann_mask, not both")
+    if neumann_mask is not None:
+        mask = np.asarray(neumann_mask)
+        if mask.shape != (len(nodes),) or mask.dtype != bool:
+            raise ValueError(f"neumann_mask must be a boolean array of shape ({len(nodes)},)")
+        if np.any(mask & nodes.interior):
+            k = int(np.flatnonzero(mask & nodes.interior)[0])
+            raise ValueError(f"neumann_mask selects interior node {k}; only boundary nodes can "
+                             f"carry a Neumann condition")
+        return mask.copy()
+    if isinstance(neumann_labels, str):
+        neumann_labels = (neumann_labels,)
+    neumann_labels = tuple(neumann_labels)
+    if "interior" in neumann_labels:
+        raise ValueError("'interior' is not a boundary label; name boundary pieces in neumann_labels")
+    if not neumann_labels:
+        return np.zeros(len(nodes), dtype=bool)
+    return nodes.on(*neumann_labels)
+
+
+# ---------------------------------------------------------------------------------------------
+# assembly
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class CollocationSystem:
+    """The stacked collocation system A u = b of section 4.
+
+    Attributes
+    ----------
+    matrix : scipy.sparse.csr_matrix, shape (N, N)
+        Rows in the order interior, Neumann, Dirichlet nodes (``row_nodes``).
+    rhs : ndarray, shape (N,)
+    row_nodes : ndarray of int, shape (N,)
+        The node at which each row collocates.
+    kinds : ndarray of str, shape (N,)
+        ``"interior"``, ``"neumann"`` or ``"dirichlet"`` per row.
+    row_scale : ndarray, shape (N,)
+        The factor each row was multiplied by (ρ² for interior rows, ρ for Neumann
+        rows, 1 for Dirichlet rows) to balance the orders of magnitude; the
+        solution is unaffected.
+    """
+
+    matrix: sp.csr_matrix
+    rhs: np.ndarray
+    row_nodes: np.ndarray
+    kinds: np.ndarray
+    row_scale: np.ndarray
+
+
+def assemble(nodes, f, *, dirichlet=None, neumann=None, neumann_labels=(), neumann_mask=None,
+             order=2, rho=None, window=None, method="fast", scale_rows=True):
+    """Assemble the collocation rows of section 4 (see the module docstring).
+
+    Parameters are those of :func:`solve_poisson`.
+
+    Returns
+    -------
+    CollocationSystem
+    rho : float or ndarray
+        The support radius used.
+    """
+    if not isinstance(nodes, NodeSet):
+        raise TypeError(f"nodes must be a meshfree_lab.nodes.NodeSet (with labels and normals), "
+                        f"got {type(nodes).__name__}")
+    if nodes.dim != 2:
+        raise ValueError("collocation here is written for 2D node sets (Ψ^[2,0] + Ψ^[0,2])")
+    pts = nodes.points
+    neu = _neumann_mask(nodes, neumann_labels, neumann_mask)
+    inner = nodes.interior
+    dri = ~inner & ~neu
+    if not np.any(dri):
+        raise ValueError(
+            "no Dirichlet node: with Neumann data on the whole boundary the Poisson problem is "
+            "singular (u is determined only up to a constant, and f, h must satisfy "
+            "∫f + ∮h = 0); impose u = g on at least part of the boundary"
+        )
+    nrm = nodes.normals
+    if np.any(neu):
+        if neumann is None:
+            raise ValueError("some boundary nodes are Neumann nodes: pass neumann=h "
+                             "(h(points, normals) or h(points))")
+        lens = np.linalg.norm(nrm[neu], axis=1)
+        bad = np.abs(lens - 1.0) > 1e-8
+        if np.any(bad):
+            k = int(np.flatnonzero(neu)[np.flatnonzero(bad)[0]])
+            raise ValueError(
+                f"Neumann node {k} at {pts[k].tolist()} (label {nodes.labels[k]!r}) has normal "
+                f"{nrm[k].tolist()} of length {np.linalg.norm(nrm[k]):.3g}; Neumann rows need the "
+                f"outward unit normal: fix the NodeSet normals or make the node Dirichlet"
+            )
+    if rho is None:
+        rho = default_rho(nodes.spacing, order)
+    alphas = [(0, 0)]
+    if np.any(neu):
+        alphas += [(1, 0), (0, 1)]
+    if np.any(inner):
+        alphas += [(2, 0), (0, 2)]
+    try:
+        D = shape_functions(pts, pts, rho, order=order, window=window, derivatives=tuple(alphas),
+                            method=method)
+    except ValueError as exc:
+        raise ValueError(f"shape functions at the nodes (evaluation point i = node i): {exc}") from exc
+    rho_arr = np.broadcast_to(np.asarray(rho, dtype=float), (len(nodes),))
+    i_idx, n_idx, d_idx = (np.flatnonzero(m) for m in (inner, neu, dri))
+    blocks, rhs, kinds, scales = [], [], [], []
+    if i_idx.size:
+        lap = -(D[(2, 0)] + D[(0, 2)])
+        blocks.append(lap[i_idx])
+        rhs.append(_as_field("f", f, pts[i_idx]))
+        kinds.append(np.full(i_idx.size, "interior"))
+        scales.append(rho_arr[i_idx] ** 2 if scale_rows else np.ones(i_idx.size))
+    if n_idx.size:
+        nx = sp.diags(nrm[n_idx, 0])
+        ny = sp.diags(nrm[n_idx, 1])
+        blocks.append(nx @ D[(1, 0)][n_idx] + ny @ D[(0, 1)][n_idx])
+        rhs.append(_as_field("neumann", neumann, pts[n_idx], nrm[n_idx]))
+        kinds.append(np.full(n_idx.size, "neumann"))
+        scales.append(rho_arr[n_idx] if scale_rows else np.ones(n_idx.size))
+    blocks.append(D[(0, 0)][d_idx])
+    rhs.append(_as_field("dirichlet", dirichlet, pts[d_idx]))
+    kinds.append(np.full(d_idx.size, "dirichlet"))
+    scales.append(np.ones(d_idx.size))
+    scale = np.concatenate(scales)
+    A = sp.diags(scale) @ sp.vstack(blocks, format="csr")
+    b = scale * np.concatenate(rhs)
+    system = CollocationSystem(A.tocsr(), b, np.concatenate([i_idx, n_idx, d_idx]),
+                               np.concatenate(kinds), scale)
+    return system, rho
+
+
+# ---------------------------------------------------------------------------------------------
+# solution
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class CollocationSolution:
+    """The collocation solution U(X) = Σ_j u_j Ψ_j^[0,0](X), evaluable anywhere in the domain.
+
+    Attributes
+    ----------
+    nodes : NodeSet
+    coefficients : ndarray, shape (N,)
+        The nodal parameters u_j (not nodal values: MLS lacks the Kronecker delta
+        property, U(X_j) ≠ u_j in general).
+    order : int
+    rho : float or ndarray, shape (N,)
+    window : Kernel or None
+    method : str
+    system : CollocationSystem
+    residual : float
+        ‖A u − b‖₂ / ‖b‖₂ of the (row-scaled) system.
+    condition : float
+        Estimate of the 1-norm condition number of the row-scaled matrix (``nan``
+        for the iterative solver).
+    timings : dict
+        Seconds for ``"shape_functions+assembly"``, ``"solve"``, ``"total"``.
+    domain : callable or None
+        Mask function points (M, 2) → bool (M,); evaluation outside raises.
+    """
+
+    nodes: NodeSet
+    coefficients: np.ndarray
+    order: int
+    rho: object
+    window: object
+    method: str
+    system: CollocationSystem
+    residual: float
+    condition: float
+    timings: dict = field(default_factory=dict)
+    domain: object = None
+    iterations: int = 0
+
+    def _check(self, points):
+        pts = np.asarray(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2:
+            raise ValueError(f"points must have shape (M, 2), got {pts.shape}")
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("points contain non-finite coordinates")
+        inside = self.in_domain(pts)
+        if not np.all(inside):
+            k = int(np.flatnonzero(~inside)[0])
+            raise ValueError(
+                f"{int(np.sum(~inside))} point(s) lie outside the domain; first: point {k} at "
+                f"{pts[k].tolist()}.  The MLS approximation would extrapolate there; evaluate "
+                f"inside the domain only"
+            )
+        return pts
+
+    def in_domain(self, points):
+        """Boolean mask (M,): inside the domain (``domain`` if given, else the nodes' bounding box)."""
+        pts = np.asarray(points, dtype=float)
+        if self.domain is not None:
+            return np.asarray(self.domain(pts), dtype=bool)
+        lo, hi = self.nodes.points.min(axis=0), self.nodes.points.max(axis=0)
+        tol = 1e-10 * np.max(hi - lo)
+        return np.all((pts >= lo - tol) & (pts <= hi + tol), axis=1)
+
+    def _ops(self, points, alphas, method):
+        pts = self._check(points)
+        method = self.method if method is None else method
+        return shape_functions(pts, self.nodes.points, self.rho, order=self.order,
+                               window=self.window, derivatives=alphas, method=method)
+
+    def u(self, points, *, method=None):
+        """U(X) = Σ u_j Ψ_j^[0,0](X) at points (M, 2) → (M,)."""
+        return self._ops(points, ((0, 0),), method)[(0, 0)] @ self.coefficients
+
+    def grad(self, points, *, method=None):
+        """∇U at points (M, 2) → (M, 2): (Σ u_j Ψ_j^[1,0], Σ u_j Ψ_j^[0,1]).
+
+        ``method=None`` uses the solution's method ("fast": Kim & Kim's Ψ^[α];
+        "exact": the derivative of Ψ^[0,0], which needs a differentiable window).
+        """
+        D = self._ops(points, ((1, 0), (0, 1)), method)
+        return np.stack([D[(1, 0)] @ self.coefficients, D[(0, 1)] @ self.coefficients], axis=1)
+
+    def nodal_values(self):
+        """U at the nodes, shape (N,) (≠ ``coefficients``: no Kronecker delta property)."""
+        return self.u(self.nodes.points)
+
+
+def _direct(A, b):
+    try:
+        lu = spla.splu(A.tocsc())
+    except RuntimeError as exc:  # "Factor is exactly singular"
+        raise ValueError(
+            f"the collocation matrix is singular ({exc}); check for duplicate nodes, a boundary "
+            f"without Dirichlet nodes, or too small a support rho"
+        ) from None
+    x = lu.solve(b)
+    n = A.shape[0]
+    inv = spla.LinearOperator((n, n), matvec=lu.solve, rmatvec=lambda v: lu.solve(v, trans="T"),
+                              dtype=float)
+    cond = float(spla.onenormest(A) * spla.onenormest(inv))
+    return x, cond, 0
+
+
+def _iterative(A, b, method, rtol, maxiter, ilu_drop_tol, ilu_fill_factor):
+    try:
+        ilu = spla.spilu(A.tocsc(), drop_tol=ilu_drop_tol, fill_factor=ilu_fill_factor)
+    except RuntimeError as exc:
+        raise ValueError(f"incomplete LU of the collocation matrix failed ({exc}); the matrix may "
+                         f"be singular: try solver='direct' for a diagnosis") from None
+    M = spla.LinearOperator(A.shape, matvec=ilu.solve, dtype=float)
+    count = [0]
+
+    def cb(_):
+        count[0] += 1
+
+    if method == "gmres":
+        x, info = spla.gmres(A, b, M=M, rtol=rtol, restart=100, maxiter=maxiter, callback=cb,
+                             callback_type="pr_norm")
+    elif method == "bicgstab":
+        x, info = spla.bicgstab(A, b, M=M, rtol=rtol, maxiter=maxiter, callback=cb)
+    else:
+        raise ValueError(f"iterative_method must be 'gmres' or 'bicgstab', got {method!r}")
+    if info != 0 or not np.all(np.isfinite(x)):
+        raise ValueError(
+            f"{method} did not converge to rtol={rtol} in {count[0]} iterations (info={info}); "
+            f"use solver='direct', a smaller ilu_drop_tol or a larger ilu_fill_factor"
+        )
+    return x, float("nan"), count[0]
+
+
+def solve_poisson(nodes, f, *, dirichlet=None, neumann=None, neumann_labels=(), neumann_mask=None,
+                  order=2, rho=None, window=None, method="fast", solver="direct",
+                  iterative_method="gmres", rtol=1e-10, maxiter=2000, ilu_drop_tol=1e-5,
+                  ilu_fill_factor=20.0, scale_rows=True, domain=None):
+    """Solve −Δu = f, u = g on Γ_D, ∂u/∂n = h on Γ_N by meshfree point collocation (section 4).
+
+    Parameters
+    ----------
+    nodes : NodeSet
+        Nodes with labels (``"interior"`` or a boundary name) and outward unit
+        normals (``meshfree_lab.nodes.box``, ``box_minus_disk``).
+    f : callable or float
+        Source f(points (M, 2)) → (M,).
+    dirichlet : callable or float, optional
+        g(points (M, 2)) → (M,) on the Dirichlet nodes; default 0.
+    neumann : callable or float, optional
+        h on the Neumann nodes: called as ``h(points, normals)`` (both (M, 2)) if it
+        takes two positional arguments (e.g. ``Manufactured.normal_derivative``),
+        else as ``h(points)``.  Required when there are Neumann nodes.
+    neumann_labels : str or tuple of str
+        Boundary labels whose nodes are Neumann nodes (e.g. ``("right", "top")``);
+        every other boundary node is a Dirichlet node.  Corners belong to the
+        side they are labelled with (``nodes.box``: bottom, right, top, left).
+    neumann_mask : ndarray of bool, shape (N,), optional
+        Alternative to ``neumann_labels``: the Neumann nodes explicitly.
+    order : int
+        Polynomial order m of the MLS basis (m ≥ 2 for the second derivatives).
+    rho : float or ndarray, shape (N,), optional
+        Support radius; default ``DEFAULT_RHO_FACTOR[order] · nodes.spacing``.
+    window : Kernel, optional
+        Default ``KimKimWindow(2, j=4)``, the window (1 − |X|)⁴ of section 4.
+    method : {"fast", "exact"}
+        Kim & Kim's fast derivatives Ψ^[α] or exact derivatives of Ψ^[0,0] (the
+        latter needs a window differentiable at the origin, e.g. ``WendlandC2``).
+    solver : {"direct", "iterative"}
+        Sparse LU (SuperLU) or a Krylov method with ILU preconditioning.
+    iterative_method : {"gmres", "bicgstab"}
+    rtol, maxiter, ilu_drop_tol, ilu_fill_factor
+        Controls of the iterative solver.
+    scale_rows : bool
+        Scale interior rows by ρ² and Neumann rows by ρ (balances the matrix; the
+        solution is the same).
+    domain : callable, optional
+        Mask points (M, 2) → bool (M,) of the domain, used to refuse evaluation
+        outside it; default: the bounding box of the nodes.
+
+    Returns
+    -------
+    CollocationSolution
+        ``.u(points)``, ``.grad(points)``, ``.coefficients``, ``.residual``,
+        ``.condition``, ``.timings``.
+
+    Raises
+    ------
+    ValueError
+        No Dirichlet node (singular pure-Neumann problem); a Neumann node without a
+        unit normal (which node); too few neighbours or a singular moment matrix at a
+        node (from ``mls.shape_functions``, naming the node); a singular system.
+    """
+    t0 = time.perf_counter()
+    system, rho = assemble(nodes, f, dirichlet=dirichlet, neumann=neumann,
+                           neumann_labels=neumann_labels, neumann_mask=neumann_mask, order=order,
+                           rho=rho, window=window, method=method, scale_rows=scale_rows)
+    t1 = time.perf_counter()
+    A, b = system.matrix, system.rhs
+    if solver == "direct":
+        x, cond, its = _direct(A, b)
+    elif solver == "iterative":
+        x, cond, its = _iterative(A, b, iterative_method, rtol, maxiter, ilu_drop_tol,
+                                  ilu_fill_factor)
+    else:
+        raise ValueError(f"solver must be 'direct' or 'iterative', got {solver!r}")
+    t2 = time.perf_counter()
+    nb = np.linalg.norm(b)
+    res = float(np.linalg.norm(A @ x - b) / (nb if nb > 0 else 1.0))
+    if not np.all(np.isfinite(x)) or (np.isfinite(cond) and cond > COND_SINGULAR):
+        raise ValueError(
+            f"the collocation system is singular or numerically singular (estimated condition "
+            f"number {cond:.2e} > {COND_SINGULAR:.0e}); check for duplicate nodes, a boundary "
+            f"without Dirichlet nodes, or the support rho"
+        )
+    timings = {"shape_functions+assembly": t1 - t0, "solve": t2 - t1, "total": t2 - t0}
+    return CollocationSolution(nodes, x, order, rho, window, method, system, res, cond, timings,
+                               domain, its)
