@@ -184,6 +184,9 @@ def _binned_pairs(x_eval, x, *, eval_radius=None, node_radius=None):
         for idx in _radius_classes(node_radius):
             p = find_pairs(x_eval, x[idx], node_radius[idx])
             parts.append((p.i, idx[p.j], p.dx, p.r))
+    if len(parts) == 1 and eval_radius is None:
+        i, j, dx, r = parts[0]
+        return Pairs(i, j, dx, r, n_eval, n)  # one class, already sorted by (i, j)
     i = np.concatenate([q[0] for q in parts])
     j = np.concatenate([q[1] for q in parts])
     dx = np.concatenate([q[2] for q in parts])
@@ -241,7 +244,10 @@ def kernel_pairs(x, h, kernel="cubic", *, x_eval=None, h_eval=None, h_mode="symm
     if h_eval is not None:
         h_eval = _positive("h_eval", h_eval, n_eval)
     R = k.support
-    if h_mode == "scatter":
+    if np.all(h == h[0]) and (h_eval is None or np.all(h_eval == h[0])):
+        pairs = find_pairs(x_eval, x, R * h[0])  # one smoothing length: one plain search
+        hij = np.full(len(pairs), h[0])
+    elif h_mode == "scatter":
         pairs = _binned_pairs(x_eval, x, node_radius=R * h)
         hij = h[pairs.j]
     elif h_mode == "gather":
