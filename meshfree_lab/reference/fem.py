@@ -77,10 +77,15 @@ class FemSolution:
         if pts.ndim != 2 or pts.shape[1] != 2:
             raise ValueError(f"points must have shape (N, 2), got {pts.shape}")
         x = pts.T
-        try:
-            cells = self.mesh.element_finder(mapping=self.basis.mapping)(*x)
-        except ValueError as exc:
-            raise ValueError(f"some points lie outside the mesh: {exc}") from None
+        if isinstance(self.mesh, MeshTri2):
+            # scikit-fem has no element finder for quadratic meshes: locate by the straight
+            # triangles (see _locate)
+            cells = _locate(self, pts)
+        else:
+            try:
+                cells = self.mesh.element_finder(mapping=self.basis.mapping)(*x)
+            except ValueError as exc:
+                raise ValueError(f"some points lie outside the mesh: {exc}") from None
         loc = self.basis.mapping.invF(x[:, :, None], tind=cells)
         fields = [self.basis.elem.gbasis(self.basis.mapping, loc, k, tind=cells)[0]
                   for k in range(self.basis.Nbfun)]
@@ -122,6 +127,48 @@ class FemSolution:
 
         return (float(np.sqrt(l2.assemble(self.basis, uh=uh))),
                 float(np.sqrt(h1.assemble(self.basis, uh=uh))))
+
+
+def _locate(sol, pts, k=8):
+    """Element containing each point, O(N log N).
+
+    Candidates are the k nearest element centroids; the test uses the
+    straight triangle through each element's three vertices (barycentric
+    coordinates).  On the circle the curved P2 element lies inside its
+    straight triangle (the chord cuts into the disk), so every point of the
+    flow domain is found, and the isoparametric inverse map is then run only
+    on the element that contains the point.
+    """
+    if not hasattr(sol, "_tree"):
+        from scipy.spatial import cKDTree
+
+        tri = sol.mesh.p[:, sol.mesh.t[:3]]  # (2, 3, nelem)
+        sol._tri = np.transpose(tri, (2, 1, 0)).copy()  # (nelem, 3, 2)
+        sol._tree = cKDTree(sol._tri.mean(axis=1))
+    cells = np.full(len(pts), -1)
+    todo = np.arange(len(pts))
+    nelem = len(sol._tri)
+    for kk in (k, 4 * k, 16 * k):
+        if todo.size == 0:
+            break
+        kk = min(kk, nelem)
+        cand = sol._tree.query(pts[todo], kk)[1].reshape(len(todo), kk)
+        v = sol._tri[cand]  # (n, kk, 3, 2)
+        e1, e2 = v[:, :, 1] - v[:, :, 0], v[:, :, 2] - v[:, :, 0]
+        d = pts[todo][:, None, :] - v[:, :, 0]
+        det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+        l1 = (d[..., 0] * e2[..., 1] - d[..., 1] * e2[..., 0]) / det
+        l2 = (e1[..., 0] * d[..., 1] - e1[..., 1] * d[..., 0]) / det
+        eps = 1e-10
+        inside = (l1 >= -eps) & (l2 >= -eps) & (1 - l1 - l2 >= -eps)
+        found = inside.any(axis=1)
+        cells[todo[found]] = cand[found, inside[found].argmax(axis=1)]
+        todo = todo[~found]
+    if todo.size:
+        raise ValueError(
+            f"{todo.size} point(s) are not covered by the mesh; first: {pts[todo[0]].tolist()}"
+        )
+    return cells
 
 
 def solve(mesh, f, *, reaction=0.0, dirichlet=None, dirichlet_where=None, neumann=None,
@@ -365,45 +412,7 @@ class DuctFemSolution(FemSolution):
         return pts
 
     def _locate(self, pts, k=8):
-        """Element containing each point, O(N log N).
-
-        Candidates are the k nearest element centroids; the test uses the
-        straight triangle through each element's three vertices (barycentric
-        coordinates).  On the circle the curved P2 element lies inside its
-        straight triangle (the chord cuts into the disk), so every point of the
-        flow domain is found, and the isoparametric inverse map is then run only
-        on the element that contains the point.
-        """
-        if not hasattr(self, "_tree"):
-            from scipy.spatial import cKDTree
-
-            tri = self.mesh.p[:, self.mesh.t[:3]]  # (2, 3, nelem)
-            self._tri = np.transpose(tri, (2, 1, 0)).copy()  # (nelem, 3, 2)
-            self._tree = cKDTree(self._tri.mean(axis=1))
-        cells = np.full(len(pts), -1)
-        todo = np.arange(len(pts))
-        nelem = len(self._tri)
-        for kk in (k, 4 * k, 16 * k):
-            if todo.size == 0:
-                break
-            kk = min(kk, nelem)
-            cand = self._tree.query(pts[todo], kk)[1].reshape(len(todo), kk)
-            v = self._tri[cand]  # (n, kk, 3, 2)
-            e1, e2 = v[:, :, 1] - v[:, :, 0], v[:, :, 2] - v[:, :, 0]
-            d = pts[todo][:, None, :] - v[:, :, 0]
-            det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
-            l1 = (d[..., 0] * e2[..., 1] - d[..., 1] * e2[..., 0]) / det
-            l2 = (e1[..., 0] * d[..., 1] - e1[..., 1] * d[..., 0]) / det
-            eps = 1e-10
-            inside = (l1 >= -eps) & (l2 >= -eps) & (1 - l1 - l2 >= -eps)
-            found = inside.any(axis=1)
-            cells[todo[found]] = cand[found, inside[found].argmax(axis=1)]
-            todo = todo[~found]
-        if todo.size:
-            raise ValueError(
-                f"{todo.size} point(s) are not covered by the mesh; first: {pts[todo[0]].tolist()}"
-            )
-        return cells
+        return _locate(self, pts, k)
 
     def _probe(self, points):
         pts = self._check_points(points)
