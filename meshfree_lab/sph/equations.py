@@ -1,0 +1,329 @@
+"""SPH equations of motion of section 2: continuity (6), momentum (8)/(8'), energy (10)/(10').
+
+Conventions (fixed here, checked in ``tests/test_sph_dynamics.py`` and recorded
+in ``meshfree_lab/records/sph_dynamics.py``):
+
+* ``∇Φᵢⱼ`` is the paper's ∇Φ(|x − xⱼ|/hⱼ) at x = xᵢ, the gradient with respect
+  to the *first* point, written ∇ᵢWᵢⱼ below.  It equals W'(rᵢⱼ) xᵢⱼ/rᵢⱼ with
+  xᵢⱼ = xᵢ − xⱼ and W' < 0, so it points from xᵢ towards xⱼ, and ∇ᵢWᵢⱼ = −∇ⱼWⱼᵢ.
+  Pairs come from ``meshfree_lab.neighbors.find_pairs`` with ``dx = xⱼ − xᵢ``, so
+  ∇ᵢWᵢⱼ = ``kernel.gradient(-dx, hᵢⱼ)``.
+* σ in (7)–(10') is the *pressure-like* tensor σ = p I − τ (the negative of the
+  Cauchy stress): only then does (7), dU/dt = −(1/ρ)∇·σ, give Euler's
+  dU/dt = −∇p/ρ, and (9), dE/dt = −(1/ρ) σ:∇U, the first law dE/dt = −(p/ρ)∇·U.
+  For an ideal gas σ = p I, so σᵢ/ρᵢ² + σⱼ/ρⱼ² reduces to (pᵢ/ρᵢ² + pⱼ/ρⱼ²) I.
+* With these conventions (8), (8') and (10) hold as printed; (6) has the wrong
+  sign as printed (it needs (Uᵢ − Uⱼ), or ∇ⱼ in place of ∇ᵢ): ``continuity_rate``
+  implements the corrected form and, with ``printed=True``, the printed one for the
+  comparison of the notebook.  (10') conserves the total energy together with (8')
+  only with ½Πᵢⱼ (``pairing="half"``); the printed full Πᵢⱼ (``pairing="full"``)
+  creates energy at every approaching pair.  The "J" of (10') is read as the
+  identity (it is not defined in the paper).
+* A symmetric pair smoothing length hᵢⱼ = (hᵢ + hⱼ)/2 keeps Wᵢⱼ = Wⱼᵢ and
+  ∇ᵢWᵢⱼ = −∇ⱼWⱼᵢ when particles have different h, which is what makes the pair
+  forces antisymmetric.
+
+Every function works on flat pair arrays (i a real particle, j any particle,
+real or ghost) and reduces with ``np.bincount``; no loop over particles.  The
+first ``pairs.n_eval`` entries of the "all" arrays are the real particles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from meshfree_lab.neighbors import Pairs
+
+__all__ = [
+    "IdealGas",
+    "LinearEOS",
+    "PairKernel",
+    "pair_kernel",
+    "restrict_pairs",
+    "summation_density",
+    "continuity_rate",
+    "momentum_rate",
+    "energy_rate",
+    "total_momentum",
+    "total_energy",
+]
+
+
+@dataclass(frozen=True)
+class IdealGas:
+    """Ideal gas p = (γ − 1) ρ e, c = √(γ p/ρ).
+
+    Parameters
+    ----------
+    gamma : float
+        Ratio of specific heats, > 1 (default 1.4).
+    """
+
+    gamma: float = 1.4
+
+    def __post_init__(self):
+        if not np.isfinite(self.gamma) or self.gamma <= 1.0:
+            raise ValueError(f"gamma must be > 1 for an ideal gas (got {self.gamma}); air is 1.4")
+
+    def pressure(self, rho, e):
+        """p(ρ, e), shape of the inputs."""
+        return (self.gamma - 1.0) * rho * e
+
+    def sound_speed(self, rho, e):
+        """c(ρ, e) = √(γ (γ − 1) e), clipped at 0 for e < 0."""
+        return np.sqrt(self.gamma * (self.gamma - 1.0) * np.clip(e, 0.0, None))
+
+    def energy(self, rho, p):
+        """Specific internal energy e = p / ((γ − 1) ρ)."""
+        return p / ((self.gamma - 1.0) * rho)
+
+
+@dataclass(frozen=True)
+class LinearEOS:
+    """Barotropic linear equation of state p = p0 + c0² (ρ − ρ0) (no energy dependence).
+
+    Used for the tensile-instability study: p0 < 0 puts the lattice under tension.
+
+    Parameters
+    ----------
+    rho0 : float
+        Reference density, > 0.
+    c0 : float
+        Sound speed, > 0.
+    p0 : float
+        Pressure at ρ = ρ0 (negative: tension).
+    """
+
+    rho0: float = 1.0
+    c0: float = 1.0
+    p0: float = 0.0
+
+    def __post_init__(self):
+        if not self.rho0 > 0 or not self.c0 > 0:
+            raise ValueError(f"rho0 and c0 must be positive (got {self.rho0}, {self.c0})")
+
+    def pressure(self, rho, e):
+        """p(ρ) (``e`` is ignored)."""
+        return self.p0 + self.c0**2 * (rho - self.rho0)
+
+    def sound_speed(self, rho, e):
+        """c0, broadcast to the shape of ρ."""
+        return np.full_like(np.asarray(rho, dtype=float), self.c0)
+
+
+@dataclass(frozen=True)
+class PairKernel:
+    """Kernel values of every pair.
+
+    Attributes
+    ----------
+    h : ndarray, shape (P,)
+        Pair smoothing length hᵢⱼ = (hᵢ + hⱼ)/2.
+    w : ndarray, shape (P,)
+        Wᵢⱼ = W(rᵢⱼ, hᵢⱼ).
+    grad : ndarray, shape (P, dim)
+        ∇ᵢWᵢⱼ, the gradient with respect to xᵢ (the paper's ∇Φᵢⱼ).
+    xij : ndarray, shape (P, dim)
+        xᵢ − xⱼ (= −``pairs.dx``).
+    """
+
+    h: np.ndarray
+    w: np.ndarray
+    grad: np.ndarray
+    xij: np.ndarray
+
+
+def restrict_pairs(pairs, keep):
+    """The sub-list of ``pairs`` where the boolean mask ``keep`` (shape (P,)) is true."""
+    return Pairs(pairs.i[keep], pairs.j[keep], pairs.dx[keep], pairs.r[keep], pairs.n_eval, pairs.n_nodes)
+
+
+def pair_kernel(kernel, pairs, h_all):
+    """Symmetric kernel values Wᵢⱼ and gradients ∇ᵢWᵢⱼ of every pair.
+
+    Parameters
+    ----------
+    kernel : meshfree_lab.kernels.Kernel
+        E.g. ``CubicSpline(dim=1)``.
+    pairs : meshfree_lab.neighbors.Pairs
+        i over real particles, j over all particles (``dx = xⱼ − xᵢ``).
+    h_all : ndarray, shape (n_nodes,)
+        Smoothing length of every particle (real then ghost).
+
+    Returns
+    -------
+    PairKernel
+    """
+    h = 0.5 * (h_all[pairs.i] + h_all[pairs.j])
+    xij = -pairs.dx
+    w = kernel(pairs.r, h)
+    grad = kernel.gradient(xij, h)
+    return PairKernel(h=h, w=w, grad=grad, xij=xij)
+
+
+def _sum(pairs, values):
+    """Σⱼ over the pairs of each real particle: shape (n_eval,) or (n_eval, dim)."""
+    n = pairs.n_eval
+    if values.ndim == 1:
+        return np.bincount(pairs.i, weights=values, minlength=n)
+    return np.stack([np.bincount(pairs.i, weights=values[:, k], minlength=n) for k in range(values.shape[1])], axis=1)
+
+
+def summation_density(pairs, m_all, w):
+    """Summation density ρᵢ = Σⱼ mⱼ Wᵢⱼ (eq. (3) applied to ρ), the alternative to (6).
+
+    Parameters
+    ----------
+    pairs : Pairs
+        Must contain the self pairs (i, i) (``find_pairs`` does).
+    m_all : ndarray, shape (n_nodes,)
+    w : ndarray, shape (P,)
+        Wᵢⱼ.
+
+    Returns
+    -------
+    ndarray, shape (n_eval,)
+    """
+    return _sum(pairs, m_all[pairs.j] * w)
+
+
+def continuity_rate(pairs, m_all, rho_all, v_all, grad, printed=False):
+    """SPH continuity equation, eq. (6), dρᵢ/dt for every real particle.
+
+    Corrected form (default):  dρᵢ/dt = ρᵢ Σⱼ (mⱼ/ρⱼ) (Uᵢ − Uⱼ)·∇ᵢWᵢⱼ,
+    i.e. −ρᵢ times the SPH difference estimate of ∇·U.  The paper prints
+    (Uⱼ − Uᵢ) with the same ∇Φᵢⱼ = ∇ᵢWᵢⱼ, which is −dρ/dt (``printed=True``):
+    it would be right only if ∇Φᵢⱼ meant the gradient with respect to xⱼ.
+
+    Parameters
+    ----------
+    pairs : Pairs
+    m_all, rho_all : ndarray, shape (n_nodes,)
+    v_all : ndarray, shape (n_nodes, dim)
+    grad : ndarray, shape (P, dim)
+        ∇ᵢWᵢⱼ.
+    printed : bool
+        Return the form as printed in the paper instead (for the comparison).
+
+    Returns
+    -------
+    ndarray, shape (n_eval,)
+    """
+    i, j = pairs.i, pairs.j
+    vij = v_all[i] - v_all[j]
+    term = m_all[j] / rho_all[j] * np.einsum("pk,pk->p", vij, grad)
+    out = rho_all[: pairs.n_eval] * _sum(pairs, term)
+    return -out if printed else out
+
+
+def _stress_over_rho2(p_all, rho_all):
+    """σ/ρ² per particle: shape (N,) for a scalar pressure, (N, d, d) for a tensor."""
+    p = np.asarray(p_all, dtype=float)
+    if p.ndim == 1:
+        return p / rho_all**2
+    if p.ndim == 3 and p.shape[1] == p.shape[2]:
+        return p / rho_all[:, None, None] ** 2
+    raise ValueError(f"pressure/stress must have shape (N,) or (N, dim, dim), got {p.shape}")
+
+
+def momentum_rate(pairs, m_all, rho_all, p_all, grad, pi=None, extra=None):
+    """SPH momentum equation, eqs. (8) and (8'), dUᵢ/dt for every real particle.
+
+        dUᵢ/dt = −Σⱼ mⱼ (σᵢ/ρᵢ² + σⱼ/ρⱼ² + Πᵢⱼ I)·∇ᵢWᵢⱼ,
+
+    with σ = p I (pressure-like, see the module docstring) or a full tensor.
+    Every pair term is antisymmetric under i ↔ j (mᵢ times the force on i is
+    minus mⱼ times the force on j), so Σᵢ mᵢ dUᵢ/dt = 0 to round-off when all
+    particles are real.
+
+    Parameters
+    ----------
+    pairs : Pairs
+    m_all, rho_all : ndarray, shape (n_nodes,)
+    p_all : ndarray, shape (n_nodes,) or (n_nodes, dim, dim)
+        Pressure p, or the pressure-like tensor σ = p I − τ.
+    grad : ndarray, shape (P, dim)
+        ∇ᵢWᵢⱼ.
+    pi : ndarray, shape (P,), optional
+        Artificial viscous pressure Πᵢⱼ (eq. (8')); ``None`` for eq. (8).
+    extra : ndarray, shape (P,), optional
+        A further isotropic pair term (e.g. the artificial stress Rᵢⱼ fᵢⱼⁿ).
+
+    Returns
+    -------
+    ndarray, shape (n_eval, dim)
+    """
+    i, j = pairs.i, pairs.j
+    s = _stress_over_rho2(p_all, rho_all)
+    if s.ndim == 1:
+        coef = s[i] + s[j]
+        if pi is not None:
+            coef = coef + pi
+        if extra is not None:
+            coef = coef + extra
+        term = -(m_all[j] * coef)[:, None] * grad
+    else:
+        term = -m_all[j][:, None] * np.einsum("pkl,pl->pk", s[i] + s[j], grad)
+        iso = np.zeros(len(i))
+        if pi is not None:
+            iso = iso + pi
+        if extra is not None:
+            iso = iso + extra
+        term = term - (m_all[j] * iso)[:, None] * grad
+    return _sum(pairs, term)
+
+
+def energy_rate(pairs, m_all, rho_all, p_all, v_all, grad, pi=None, pairing="half"):
+    """SPH energy equation, eqs. (10) and (10'), dEᵢ/dt for every real particle.
+
+        dEᵢ/dt = −Σⱼ mⱼ (Uⱼ − Uᵢ)·(σᵢ/ρᵢ² + c Πᵢⱼ I)·∇ᵢWᵢⱼ,
+
+    with c = ½ (``pairing="half"``, the pairing that conserves Σ mᵢ(½|Uᵢ|² + Eᵢ)
+    together with (8')) or c = 1 (``pairing="full"``, eq. (10') as printed, whose
+    "J" is read as I).  For σ = p I this is (pᵢ/ρᵢ²) Σⱼ mⱼ (Uᵢ − Uⱼ)·∇ᵢWᵢⱼ plus
+    the viscous heating c Σⱼ mⱼ Πᵢⱼ (Uᵢ − Uⱼ)·∇ᵢWᵢⱼ >= 0.
+
+    Parameters
+    ----------
+    pairs : Pairs
+    m_all, rho_all : ndarray, shape (n_nodes,)
+    p_all : ndarray, shape (n_nodes,) or (n_nodes, dim, dim)
+    v_all : ndarray, shape (n_nodes, dim)
+    grad : ndarray, shape (P, dim)
+        ∇ᵢWᵢⱼ.
+    pi : ndarray, shape (P,), optional
+        Πᵢⱼ; ``None`` for eq. (10).
+    pairing : {"half", "full"}
+
+    Returns
+    -------
+    ndarray, shape (n_eval,)
+    """
+    if pairing not in ("half", "full"):
+        raise ValueError(f"pairing must be 'half' (conservative) or 'full' (as printed), got {pairing!r}")
+    i, j = pairs.i, pairs.j
+    vij = v_all[i] - v_all[j]
+    s = _stress_over_rho2(p_all, rho_all)
+    if s.ndim == 1:
+        coef = np.broadcast_to(s[i], (len(i),)).copy()
+        if pi is not None:
+            coef = coef + (0.5 if pairing == "half" else 1.0) * pi
+        term = m_all[j] * coef * np.einsum("pk,pk->p", vij, grad)
+    else:
+        term = m_all[j] * np.einsum("pk,pkl,pl->p", vij, s[i], grad)
+        if pi is not None:
+            c = 0.5 if pairing == "half" else 1.0
+            term = term + c * m_all[j] * pi * np.einsum("pk,pk->p", vij, grad)
+    return _sum(pairs, term)
+
+
+def total_momentum(m, v):
+    """Σᵢ mᵢ Uᵢ, shape (dim,)."""
+    return np.einsum("i,ik->k", m, v)
+
+
+def total_energy(m, v, e):
+    """(kinetic, internal) = (Σ ½ mᵢ |Uᵢ|², Σ mᵢ Eᵢ)."""
+    return 0.5 * float(np.einsum("i,ik,ik->", m, v, v)), float(m @ e)

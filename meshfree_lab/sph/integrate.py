@@ -1,0 +1,530 @@
+"""Particle state, boundaries, right-hand sides and time stepping for SPH dynamics.
+
+``SPHModel.evaluate`` assembles the right-hand sides of eqs. (6)/(summation
+density), (8') and (10') from pair arrays rebuilt at every call (a k-d tree
+search, O(N log N)); ``run`` advances a ``ParticleState`` with a kick–drift–kick
+leapfrog and a CFL time step, recording the total momentum and total energy
+after every step.
+
+Boundaries
+----------
+``Free``      no boundary (a gas cloud): pair forces only, so momentum is
+              conserved to round-off.
+``Walls``     reflective walls through mirror (ghost) particles
+              (``meshfree_lab.nodes.mirror_particles``): a ghost copies ρ, e, m, h
+              of its source and the velocity times ``flip``.  The walls push
+              (momentum changes by the wall pressure force) but do no work:
+              with the ½Π pairing the mirror-pair terms cancel in the energy
+              balance, so total energy is still conserved by the semi-discrete
+              equations.
+``Periodic``  periodic images: momentum and energy both conserved.
+
+Time integration (kick–drift–kick, one force evaluation per step)::
+
+    v½ = vⁿ + ½Δt aⁿ,  E½ = Eⁿ + ½Δt Ėⁿ  (ρ½ likewise for the continuity density)
+    xⁿ⁺¹ = xⁿ + Δt v½
+    aⁿ⁺¹, Ėⁿ⁺¹ at (xⁿ⁺¹, v½ + ½Δt aⁿ, E½ + ½Δt Ėⁿ)      (predicted v, E for Π and p)
+    vⁿ⁺¹ = v½ + ½Δt aⁿ⁺¹,  Eⁿ⁺¹ = E½ + ½Δt Ėⁿ⁺¹
+
+Every update is a sum of rates whose mass-weighted sums vanish, so the total
+momentum is conserved to round-off in every step; total energy is conserved to
+second order in Δt.  The step is Δt = C · minᵢ hᵢ / (cᵢ + 1.2 (α cᵢ + β maxⱼ|μᵢⱼ|))
+(Monaghan 1989), also limited by 0.25 √(hᵢ/|aᵢ|).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from meshfree_lab.neighbors import Pairs, find_pairs
+from meshfree_lab.nodes import mirror_particles
+from meshfree_lab.sph import equations as eq
+from meshfree_lab.sph.viscosity import artificial_stress, monaghan_viscosity
+
+__all__ = [
+    "ParticleState",
+    "Free",
+    "Walls",
+    "Periodic",
+    "SPHModel",
+    "Rates",
+    "NeighbourCache",
+    "History",
+    "run",
+]
+
+
+@dataclass
+class ParticleState:
+    """Particles at one time.
+
+    Attributes
+    ----------
+    x, v : ndarray, shape (N, dim)
+        Positions and velocities.
+    rho, e, m, h : ndarray, shape (N,)
+        Density, specific internal energy, mass and smoothing length.
+    t : float
+        Time.
+    """
+
+    x: np.ndarray
+    v: np.ndarray
+    rho: np.ndarray
+    e: np.ndarray
+    m: np.ndarray
+    h: np.ndarray
+    t: float = 0.0
+
+    def __post_init__(self):
+        self.x = np.array(self.x, dtype=float)
+        if self.x.ndim == 1:
+            self.x = self.x[:, None]
+        n, dim = self.x.shape
+        self.v = np.array(self.v, dtype=float).reshape(n, dim)
+        for name in ("rho", "e", "m", "h"):
+            arr = np.array(getattr(self, name), dtype=float)
+            arr = np.broadcast_to(arr, (n,)).copy()
+            setattr(self, name, arr)
+        if n < 2:
+            raise ValueError(f"need at least two particles (got {n})")
+        for name in ("x", "v", "rho", "e", "m", "h"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise ValueError(f"{name} contains non-finite values")
+        for name in ("rho", "m", "h"):
+            if np.any(getattr(self, name) <= 0):
+                raise ValueError(f"{name} must be positive for every particle")
+
+    @property
+    def n(self):
+        return self.x.shape[0]
+
+    @property
+    def dim(self):
+        return self.x.shape[1]
+
+    def copy(self):
+        return ParticleState(self.x.copy(), self.v.copy(), self.rho.copy(), self.e.copy(),
+                             self.m.copy(), self.h.copy(), self.t)
+
+    def momentum(self):
+        """Total momentum Σ mᵢ vᵢ, shape (dim,)."""
+        return eq.total_momentum(self.m, self.v)
+
+    def energy(self):
+        """Total energy Σ mᵢ (½|vᵢ|² + eᵢ)."""
+        k, u = eq.total_energy(self.m, self.v, self.e)
+        return k + u
+
+
+class Free:
+    """No boundary: no ghost particles."""
+
+    def ghosts(self, x, width):
+        dim = x.shape[1]
+        return np.zeros((0, dim)), np.zeros(0, dtype=np.int64), np.ones((0, dim))
+
+    def ghost_map(self, x, width):
+        """(source, flip, place) where ``place(x)`` gives the ghost positions, shape (G, dim)."""
+        xg, src, flip = self.ghosts(x, width)
+        return src, flip, lambda x_new: x_new[src]
+
+    def wrap(self, x):
+        return x
+
+
+@dataclass(frozen=True)
+class Walls:
+    """Reflective (free-slip, no-penetration) walls at the faces of a box, by mirror particles.
+
+    Parameters
+    ----------
+    lower, upper : sequence of float, length dim
+    """
+
+    lower: tuple
+    upper: tuple
+
+    def ghosts(self, x, width):
+        return mirror_particles(x, self.lower, self.upper, width)
+
+    def ghost_map(self, x, width):
+        """(source, flip, place): the mirror set of ``x`` and a map placing it for new positions."""
+        xg, src, flip = self.ghosts(x, width)
+        lo = np.asarray(self.lower, dtype=float).reshape(-1)
+        hi = np.asarray(self.upper, dtype=float).reshape(-1)
+        face = np.where(xg < lo, lo, hi)  # the face each reflected coordinate was mirrored across
+        refl = flip < 0
+
+        def place(x_new):
+            xs = x_new[src]
+            return np.where(refl, 2.0 * face - xs, xs)
+
+        return src, flip, place
+
+    def wrap(self, x):
+        return x
+
+
+@dataclass(frozen=True)
+class Periodic:
+    """Periodic box [lower, upper): images within ``width`` of each face, translated by ± L."""
+
+    lower: tuple
+    upper: tuple
+
+    def ghosts(self, x, width):
+        lo = np.asarray(self.lower, dtype=float).reshape(-1)
+        hi = np.asarray(self.upper, dtype=float).reshape(-1)
+        length = hi - lo
+        if np.any(width >= length):
+            raise ValueError("the support is wider than the periodic box: use more particles or smaller h")
+        pos, src = x, np.arange(len(x))
+        for ax in range(x.shape[1]):
+            near_lo = pos[:, ax] - lo[ax] < width
+            near_hi = hi[ax] - pos[:, ax] < width
+            a = pos[near_lo].copy()
+            a[:, ax] += length[ax]
+            b = pos[near_hi].copy()
+            b[:, ax] -= length[ax]
+            pos = np.concatenate([pos, a, b])
+            src = np.concatenate([src, src[near_lo], src[near_hi]])
+        n = len(x)
+        return pos[n:], src[n:], np.ones_like(pos[n:])
+
+    def ghost_map(self, x, width):
+        """(source, flip, place): the images of ``x`` and a map placing them for new positions."""
+        xg, src, flip = self.ghosts(x, width)
+        shift = xg - x[src]
+        return src, flip, lambda x_new: x_new[src] + shift
+
+    def wrap(self, x):
+        lo = np.asarray(self.lower, dtype=float).reshape(-1)
+        hi = np.asarray(self.upper, dtype=float).reshape(-1)
+        return lo + np.mod(x - lo, hi - lo)
+
+
+@dataclass
+class Rates:
+    """Right-hand sides at one state (real particles only).
+
+    Attributes
+    ----------
+    dv : ndarray, shape (N, dim)
+    de, drho : ndarray, shape (N,)
+        ``drho`` is None for the summation density.
+    rho, h, p, c : ndarray, shape (N,)
+        Density (summation or carried), smoothing length, pressure, sound speed.
+    mu_max : ndarray, shape (N,)
+        maxⱼ |μᵢⱼ| (time-step control).
+    n_pairs : int
+    """
+
+    dv: np.ndarray
+    de: np.ndarray
+    drho: np.ndarray | None
+    rho: np.ndarray
+    h: np.ndarray
+    p: np.ndarray
+    c: np.ndarray
+    mu_max: np.ndarray
+    n_pairs: int
+
+
+@dataclass
+class SPHModel:
+    """An SPH discretisation: kernel, equation of state, boundary and options.
+
+    Parameters
+    ----------
+    kernel : meshfree_lab.kernels.Kernel
+        E.g. ``CubicSpline(dim=1)``.
+    eos : IdealGas or LinearEOS
+    boundary : Free, Walls or Periodic
+    alpha, beta, eps : float
+        Artificial viscosity (``alpha = beta = 0`` switches it off).
+    density : {"summation", "continuity"}
+        Summation density ρᵢ = Σ mⱼ Wᵢⱼ, or eq. (6) (corrected sign) integrated.
+    energy_pairing : {"half", "full"}
+        Πᵢⱼ enters eq. (10') with ½ (conservative) or 1 (as printed).
+    h_factor : float or None
+        If set, hᵢ = h_factor · (mᵢ/ρᵢ)^(1/dim) is updated at every evaluation from
+        the density of the previous step (adaptive h); otherwise h is fixed.
+    stress : dict or None
+        Monaghan's artificial stress: ``{"epsilon": 0.2, "n": 4, "dp": Δp}``.
+    """
+
+    kernel: object
+    eos: object = field(default_factory=eq.IdealGas)
+    boundary: object = field(default_factory=Free)
+    alpha: float = 1.0
+    beta: float = 2.0
+    eps: float = 0.01
+    density: str = "summation"
+    energy_pairing: str = "half"
+    h_factor: float | None = None
+    stress: dict | None = None
+
+    def __post_init__(self):
+        if self.density not in ("summation", "continuity"):
+            raise ValueError(f"density must be 'summation' or 'continuity', got {self.density!r}")
+        if self.energy_pairing not in ("half", "full"):
+            raise ValueError(f"energy_pairing must be 'half' or 'full', got {self.energy_pairing!r}")
+        if self.h_factor is not None and not self.h_factor > 0:
+            raise ValueError(f"h_factor must be positive (got {self.h_factor})")
+
+    def smoothing_length(self, state):
+        """hᵢ for the next evaluation, shape (N,)."""
+        if self.h_factor is None:
+            return state.h
+        return self.h_factor * (state.m / state.rho) ** (1.0 / state.dim)
+
+    def evaluate(self, state, cache=None):
+        """Right-hand sides at ``state``.
+
+        Parameters
+        ----------
+        state : ParticleState
+        cache : NeighbourCache, optional
+            Candidate pairs with a skin, reused between calls while valid; without
+            one the pairs are rebuilt from scratch.
+
+        Returns
+        -------
+        Rates
+        """
+        n, dim = state.x.shape
+        if self.kernel.dim != dim:
+            raise ValueError(f"kernel is {self.kernel.dim}D but the particles are {dim}D")
+        h = self.smoothing_length(state)
+        if cache is None:
+            cache = NeighbourCache(skin=0.0)
+        pairs, src, flip, x_all = cache.pairs(self, state, h)
+        src_all = np.concatenate([np.arange(n), src])
+        v_all = np.concatenate([state.v, state.v[src] * flip])
+        m_all = state.m[src_all]
+        h_all = h[src_all]
+        e_all = state.e[src_all]
+        pk = eq.pair_kernel(self.kernel, pairs, h_all)
+
+        if self.density == "summation":
+            rho = eq.summation_density(pairs, m_all, pk.w)
+            drho = None
+            rho_all = rho[src_all]
+        else:
+            rho = state.rho
+            rho_all = rho[src_all]
+            drho = eq.continuity_rate(pairs, m_all, rho_all, v_all, pk.grad)
+
+        p_all = self.eos.pressure(rho_all, e_all)
+        c_all = self.eos.sound_speed(rho_all, e_all)
+        i, j = pairs.i, pairs.j
+        if self.alpha > 0 or self.beta > 0:
+            pi, mu = monaghan_viscosity(pk.xij, v_all[i] - v_all[j], pk.h, rho_all[i], rho_all[j],
+                                        c_all[i], c_all[j], self.alpha, self.beta, self.eps)
+        else:
+            pi, mu = None, np.zeros(len(i))
+        extra = None
+        if self.stress is not None:
+            dp = float(self.stress["dp"])
+            w_dp = self.kernel(np.full(len(i), dp), pk.h)
+            extra = artificial_stress(p_all, rho_all, pk.w, w_dp, i, j,
+                                      self.stress.get("epsilon", 0.2), self.stress.get("n", 4))
+        dv = eq.momentum_rate(pairs, m_all, rho_all, p_all, pk.grad, pi=pi, extra=extra)
+        de = eq.energy_rate(pairs, m_all, rho_all, p_all, v_all, pk.grad, pi=pi, pairing=self.energy_pairing)
+        mu_max = np.zeros(n)
+        np.maximum.at(mu_max, i, np.abs(mu))
+        return Rates(dv=dv, de=de, drho=drho, rho=rho, h=h, p=p_all[:n], c=c_all[:n], mu_max=mu_max,
+                     n_pairs=len(i))
+
+    def time_step(self, rates, cfl=0.3):
+        """CFL step Δt = C minᵢ hᵢ/(cᵢ + 1.2(α cᵢ + β μᵢ)), limited by 0.25 √(h/|a|)."""
+        h = rates.h
+        sig = rates.c + 1.2 * (self.alpha * rates.c + self.beta * rates.mu_max)
+        with np.errstate(divide="ignore"):
+            dt_cfl = np.min(np.where(sig > 0, h / sig, np.inf))
+            amag = np.sqrt(np.einsum("ik,ik->i", rates.dv, rates.dv))
+            dt_f = 0.25 * np.min(np.where(amag > 0, np.sqrt(h / amag), np.inf))
+        dt = min(cfl * dt_cfl, dt_f)
+        if not np.isfinite(dt):
+            raise ValueError("cannot choose a time step (zero sound speed and zero forces): pass dt")
+        return dt
+
+
+class NeighbourCache:
+    """Neighbour pairs with a skin (a Verlet list), rebuilt only when they may be stale.
+
+    At a rebuild the candidate pairs are those with rᵢⱼ < κ hᵢⱼ + skin (κ the kernel
+    support), found with ``meshfree_lab.neighbors.find_pairs``; ghosts are generated
+    for a layer κ max h + skin wide and afterwards only re-placed from their
+    sources.  The list stays exact (contains every pair with rᵢⱼ < κ hᵢⱼ) while
+    2 maxᵢ|xᵢ − xᵢ⁽ᵇᵘⁱˡᵈ⁾| + κ maxᵢ(hᵢ − hᵢ⁽ᵇᵘⁱˡᵈ⁾) < skin; every call filters the
+    candidates to the true pairs, so the result is the same as a fresh search.
+
+    Parameters
+    ----------
+    skin : float or None
+        Absolute skin; ``None`` (default) uses 0.5 κ minᵢ hᵢ of the first build.
+        0 rebuilds at every call.
+    """
+
+    def __init__(self, skin=None):
+        self.skin = skin
+        self.rebuilds = 0
+        self._x0 = None
+
+    def _valid(self, x, h):
+        if self._x0 is None or self._skin == 0.0 or x.shape != self._x0.shape:
+            return False
+        d = np.sqrt(np.max(np.einsum("ik,ik->i", x - self._x0, x - self._x0)))
+        dh = max(float(np.max(h - self._h0)), 0.0)
+        return 2.0 * d + self._support * dh < self._skin
+
+    def pairs(self, model, state, h):
+        """(pairs, ghost source, ghost flip, all positions) for the current state."""
+        support = model.kernel.support
+        x = state.x
+        n = len(x)
+        if not self._valid(x, h):
+            state.x = x = model.boundary.wrap(x)
+            self._support = support
+            self._skin = (0.5 * support * float(h.min())) if self.skin is None else float(self.skin)
+            width = support * float(h.max()) + self._skin
+            self._src, self._flip, self._place = model.boundary.ghost_map(x, width)
+            x_all = np.concatenate([x, self._place(x)])
+            h_all = h[np.concatenate([np.arange(n), self._src])]
+            cand = find_pairs(x, x_all, width)
+            keep = cand.r < support * 0.5 * (h_all[cand.i] + h_all[cand.j]) + self._skin
+            self._i, self._j = cand.i[keep], cand.j[keep]
+            self._x0, self._h0 = x.copy(), h.copy()
+            self.rebuilds += 1
+        x_all = np.concatenate([x, self._place(x)])
+        h_all = h[np.concatenate([np.arange(n), self._src])]
+        i, j = self._i, self._j
+        dx = x_all[j] - x[i]
+        r = np.sqrt(np.einsum("pk,pk->p", dx, dx))
+        keep = r < support * 0.5 * (h_all[i] + h_all[j])
+        pairs = Pairs(i[keep], j[keep], dx[keep], r[keep], n, len(x_all))
+        return pairs, self._src, self._flip, x_all
+
+
+@dataclass
+class History:
+    """Conservation history: one entry per step (index 0 = initial state).
+
+    Attributes
+    ----------
+    time : ndarray, shape (S+1,)
+    momentum : ndarray, shape (S+1, dim)
+        Σ mᵢ vᵢ.
+    kinetic, internal, energy : ndarray, shape (S+1,)
+        Σ ½ mᵢ|vᵢ|², Σ mᵢ eᵢ and their sum.
+    dt : ndarray, shape (S,)
+    wall_time : float
+        Seconds spent in ``run``.
+    rebuilds : int
+        Number of neighbour-list rebuilds.
+    """
+
+    time: np.ndarray
+    momentum: np.ndarray
+    kinetic: np.ndarray
+    internal: np.ndarray
+    energy: np.ndarray
+    dt: np.ndarray
+    wall_time: float = 0.0
+    rebuilds: int = 0
+
+    @property
+    def steps(self):
+        return len(self.dt)
+
+
+def run(model, state, t_end, *, cfl=0.3, dt=None, max_steps=200_000, callback=None, skin=None):
+    """Advance ``state`` to ``t_end`` with kick–drift–kick leapfrog (see module docstring).
+
+    Parameters
+    ----------
+    model : SPHModel
+    state : ParticleState
+        Initial state (not modified).
+    t_end : float
+        Final time, >= state.t.
+    cfl : float
+        Courant number C in (0, 1].
+    dt : float, optional
+        Fixed time step instead of the CFL step.
+    max_steps : int
+    callback : callable(state, rates), optional
+        Called after every step (e.g. to record an amplitude).
+    skin : float, optional
+        Skin of the neighbour list (``NeighbourCache``); 0 rebuilds every step.
+
+    Returns
+    -------
+    state : ParticleState
+        At ``t_end``, with ``rho`` and ``h`` of the last evaluation.
+    history : History
+    """
+    t_end = float(t_end)
+    if not np.isfinite(t_end) or t_end < state.t:
+        raise ValueError(f"t_end must be finite and >= the start time {state.t} (got {t_end})")
+    if not 0 < cfl <= 1:
+        raise ValueError(f"cfl must lie in (0, 1] (got {cfl}); 0.3 is usual")
+    if dt is not None and not dt > 0:
+        raise ValueError(f"dt must be positive (got {dt})")
+    t0 = time.perf_counter()
+    s = state.copy()
+    cache = NeighbourCache(skin)
+    r = model.evaluate(s, cache)
+    s.rho, s.h = r.rho.copy(), r.h.copy()
+    ts, moms, kins, ints, dts = [s.t], [s.momentum()], [], [], []
+    k, u = eq.total_energy(s.m, s.v, s.e)
+    kins.append(k)
+    ints.append(u)
+    steps = 0
+    while s.t < t_end * (1 - 1e-14) and steps < max_steps:
+        step = model.time_step(r, cfl) if dt is None else float(dt)
+        step = min(step, t_end - s.t)
+        half = 0.5 * step
+        v_half = s.v + half * r.dv
+        e_half = s.e + half * r.de
+        new = s.copy()
+        new.x = s.x + step * v_half
+        new.v = v_half + half * r.dv
+        new.e = e_half + half * r.de
+        if r.drho is not None:
+            rho_half = s.rho + half * r.drho
+            new.rho = rho_half + half * r.drho
+        new.t = s.t + step
+        r_new = model.evaluate(new, cache)
+        new.v = v_half + half * r_new.dv
+        new.e = e_half + half * r_new.de
+        if r_new.drho is not None:
+            new.rho = rho_half + half * r_new.drho
+        else:
+            new.rho = r_new.rho.copy()
+        new.h = r_new.h.copy()
+        s, r = new, r_new
+        steps += 1
+        ts.append(s.t)
+        moms.append(s.momentum())
+        k, u = eq.total_energy(s.m, s.v, s.e)
+        kins.append(k)
+        ints.append(u)
+        dts.append(step)
+        if callback is not None:
+            callback(s, r)
+        if not (np.all(np.isfinite(s.v)) and np.all(np.isfinite(s.e))):
+            raise ValueError(f"the solution blew up at t = {s.t:.4g} (step {steps}): reduce cfl")
+    if s.t < t_end * (1 - 1e-14):
+        raise ValueError(f"max_steps = {max_steps} reached at t = {s.t:.4g} before t_end = {t_end}")
+    kins, ints = np.array(kins), np.array(ints)
+    s.x = model.boundary.wrap(s.x)
+    hist = History(time=np.array(ts), momentum=np.array(moms), kinetic=kins, internal=ints,
+                   energy=kins + ints, dt=np.array(dts), wall_time=time.perf_counter() - t0,
+                   rebuilds=cache.rebuilds)
+    return s, hist
