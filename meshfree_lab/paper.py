@@ -58,6 +58,8 @@ class Record:
         One of ``VERDICTS``.
     paper_says, correct, evidence : str
         Required for conventions and errata: the printed form, the right form, the check.
+    impact : str
+        For errata: why it matters to someone implementing the formula.
     """
 
     id: str
@@ -70,6 +72,7 @@ class Record:
     paper_says: str = ""
     correct: str = ""
     evidence: str = ""
+    impact: str = ""
 
     def __post_init__(self):
         if self.verdict not in VERDICTS:

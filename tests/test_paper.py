@@ -62,3 +62,20 @@ def test_counts_add_up():
     c = paper.counts()
     assert sum(c.values()) == len(paper.REGISTRY)
     assert set(c) == set(paper.VERDICTS)
+
+
+def test_reference_list_transcription():
+    """The transcribed list has entries 1-29 and every citation in the text points at one of them."""
+    from meshfree_lab.records import references as refs
+
+    assert sorted(refs.REFERENCE_LIST) == list(range(1, 30))
+    for section, numbers, topic in refs.CITATIONS:
+        assert numbers and all(n in refs.REFERENCE_LIST for n in numbers), (section, topic)
+    # the citation errata name entries whose own titles contradict the claim they support
+    assert "hierarchical partition of unity" in refs.REFERENCE_LIST[14][1].lower()
+    assert "reproducing kernel particle methods" == refs.REFERENCE_LIST[17][1].lower()
+    assert refs.REFERENCE_LIST[4][2] == 1997 and refs.REFERENCE_LIST[3][2] == 1994
+    assert refs.REFERENCE_LIST[10][2] == 1977  # six years before Monaghan & Gingold (1983)
+    assert 24 in refs.REFERENCE_LIST and refs.REFERENCE_LIST[24][2] is None  # the merged entry
+    for r in paper.records(prefix="ref:"):
+        assert r.verdict != "todo" and r.evidence, r.id
