@@ -90,7 +90,11 @@ def test_eq4_sign():
 
 
 @settings(max_examples=25, deadline=None)
-@given(dim=st.integers(1, 2), ratio=st.floats(1.0, 2.5), kernel=st.sampled_from(["cubic", "quartic", "wendland_c2"]))
+@given(
+    dim=st.integers(1, 2),
+    ratio=st.floats(1.0, 2.5),
+    kernel=st.sampled_from(["cubic", "quartic", "wendland_c2"]),
+)
 def test_plain_gradient_of_constant_vanishes_on_lattice_interior(dim, ratio, kernel):
     dx = 0.05 if dim == 1 else 1 / 30
     x = _lattice(dim, dx)
@@ -114,7 +118,7 @@ def test_difference_form_exact_for_constants_on_random_particles(seed, c):
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 10_000))
 def test_symmetric_form_conserves_with_variable_h(seed):
-    """Σ_i V_i ⟨∇f⟩_i = 0 for the symmetric form and h_ij = (h_i + h_j)/2 (momentum conservation)."""
+    """Σ_i V_i ⟨∇f⟩_i = 0 for the symmetric form and h_ij = (h_i + h_j)/2 (momentum)."""
     rng = np.random.default_rng(seed)
     x = rng.random((60, 2))
     h = rng.uniform(0.12, 0.25, 60)

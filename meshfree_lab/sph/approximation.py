@@ -79,7 +79,9 @@ def as_kernel(kernel, dim):
         return kernel
     if isinstance(kernel, str):
         return get_kernel(kernel, dim)
-    raise TypeError(f"kernel must be a kernel name or a meshfree_lab.kernels.Kernel, got {kernel!r}")
+    raise TypeError(
+        f"kernel must be a kernel name or a meshfree_lab.kernels.Kernel, got {kernel!r}"
+    )
 
 
 def _positive(name, value, n):

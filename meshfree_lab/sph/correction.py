@@ -180,10 +180,9 @@ def rk_linear_operators(x, h, m, rho, kernel="cubic", *, x_eval=None, h_eval=Non
         dM = np.zeros((n_eval, k, k))
         for a in range(k):
             for b in range(k):
-                dM[:, a, b] = _rowsum(
-                    i, phi * (dP[:, a] * P[:, b] + P[:, a] * dP[:, b]) + dphi[:, d] * P[:, a] * P[:, b],
-                    n_eval,
-                )
+                integrand = (phi * (dP[:, a] * P[:, b] + P[:, a] * dP[:, b])
+                             + dphi[:, d] * P[:, a] * P[:, b])
+                dM[:, a, b] = _rowsum(i, integrand, n_eval)
         db = -np.einsum("eab,ebc,ec->ea", Minv, dM, bvec)
         val = (np.einsum("pa,pa->p", db[i], P) * phi
                + np.einsum("pa,pa->p", bvec[i], dP) * phi
