@@ -367,7 +367,7 @@ class NeighbourCache:
     Parameters
     ----------
     skin : float or None
-        Absolute skin; ``None`` (default) uses 0.5 κ minᵢ hᵢ of the first build.
+        Absolute skin; ``None`` (default) uses 2 κ minᵢ hᵢ of the build.
         0 rebuilds at every call.
     """
 
@@ -391,7 +391,7 @@ class NeighbourCache:
         if not self._valid(x, h):
             state.x = x = model.boundary.wrap(x)
             self._support = support
-            self._skin = (0.5 * support * float(h.min())) if self.skin is None else float(self.skin)
+            self._skin = (2.0 * support * float(h.min())) if self.skin is None else float(self.skin)
             width = support * float(h.max()) + self._skin
             self._src, self._flip, self._place = model.boundary.ghost_map(x, width)
             x_all = np.concatenate([x, self._place(x)])
