@@ -24,7 +24,8 @@ U^h ⊄ H¹₀ and V^h ⊄ H¹₀: the boundary condition (12) must be imposed w
 
 ``"lagrange"``
     Lagrange multipliers (Belytschko, Lu & Gu 1994): a multiplier field λ on Γ,
-    piecewise linear between the boundary nodes (``multiplier="linear"``) or point
+    piecewise linear between the boundary nodes and discontinuous at corners
+    (``multiplier="linear"``; ``BoundaryRule.hat_functions``) or point
     collocation at the boundary nodes (``multiplier="collocation"``); the saddle-point
     system [[K, G], [Gᵀ, 0]] [u; λ] = [F; q] with G[I, k] = ∮ Ψ_I N_k dΓ, q_k = ∮ g N_k dΓ.
 ``"penalty"``
@@ -51,6 +52,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.spatial import cKDTree
 
 from meshfree_lab import mls
 from meshfree_lab.kernels import Kernel, QuarticSpline
@@ -152,16 +154,23 @@ def shape_matrices(points, nodes, rho, order, window, *, method="exact", where="
         (0, 0), and with ``gradients`` also (1, 0), (0, 1) → csr_matrix (Q, N).
     """
     points = np.asarray(points, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"{where}: points must have shape (N, 2), got {points.shape}")
     rho_arr = np.broadcast_to(np.asarray(rho, dtype=float), (len(nodes),))
-    pairs = find_pairs(points, nodes, window.support * rho_arr)
-    counts = pairs.counts()
-    if np.any(counts == 0):
-        bad = int(np.flatnonzero(counts == 0)[0])
+    # coverage: a point is covered when some node support reaches it; the nearest
+    # node decides for a uniform radius (cheap k-d tree query, no pair list)
+    radius = window.support * rho_arr
+    if np.all(radius == radius[0]):
+        dist, _ = cKDTree(nodes).query(points, k=1)
+        uncovered = ~(dist < radius[0])
+    else:
+        uncovered = find_pairs(points, nodes, radius).counts() == 0
+    if np.any(uncovered):
+        bad = int(np.flatnonzero(uncovered)[0])
         raise ValueError(
-            f"{where}: the point {points[bad].tolist()} (index {bad}; {int(np.sum(counts == 0))} "
+            f"{where}: the point {points[bad].tolist()} (index {bad}; {int(np.sum(uncovered))} "
             f"point(s) in all) is covered by no node support: no shape function is nonzero there. "
-            f"Increase support (currently radius {float(window.support * rho_arr.max()):.4g}) or "
-            f"add nodes near it"
+            f"Increase support (currently radius {float(radius.max()):.4g}) or add nodes near it"
         )
     derivs = (VALUE,) + GRAD if gradients else (VALUE,)
     try:
@@ -521,8 +530,8 @@ def solve(f, domain="square", spacing=0.1, *, order=1, bc="nitsche", g=None,
         system = sp.csr_matrix(k)
     elif bc == "lagrange":
         if multiplier == "linear":
-            rows, cols, vals = brule.hat_functions()
-            nmat = sp.csr_matrix((vals, (rows, cols)), shape=(len(brule), n_boundary))
+            rows, cols, vals, n_mult, _ = brule.hat_functions()
+            nmat = sp.csr_matrix((vals, (rows, cols)), shape=(len(brule), n_mult))
             gmat = btrial[VALUE].T @ sp.diags(brule.weights) @ nmat        # (N, M)
             q = nmat.T @ (brule.weights * gq)
         else:

@@ -134,6 +134,8 @@ class BoundaryRule:
         Lagrange-multiplier basis).
     nodes : ndarray, shape (M, 2)
         The boundary nodes in cyclic order.
+    corner : ndarray of bool, shape (M,)
+        Boundary nodes where Γ has a corner (the normal jumps).
     """
 
     points: np.ndarray
@@ -142,6 +144,7 @@ class BoundaryRule:
     segment: np.ndarray
     t: np.ndarray
     nodes: np.ndarray
+    corner: np.ndarray
 
     def __len__(self):
         return int(self.weights.size)
@@ -152,19 +155,34 @@ class BoundaryRule:
         return np.tensordot(self.weights, values, axes=(0, 0))
 
     def hat_functions(self):
-        """Piecewise-linear functions N_k on Γ (N_k = 1 at boundary node k) at the points.
+        """Piecewise-linear functions on Γ at the points, discontinuous at corners.
+
+        One function per boundary node, equal to 1 there and linear on the two
+        adjacent segments; at a corner node (``corner``) there are two, one per
+        side, because the normal derivative −λ = ∂u/∂n jumps at a corner and a
+        continuous multiplier could not represent it (the Lagrange-multiplier
+        patch test would fail).
 
         Returns
         -------
         rows, cols, vals : ndarray
-            COO data of the (Q, M) matrix N[q, k] = N_k(x_q).
+            COO data of the (Q, D) matrix N[q, d] = N_d(x_q).
+        n_dofs : int
+            D = M + number of corners.
+        dof_nodes : ndarray of int, shape (D,)
+            The boundary node of every multiplier function.
         """
         m = len(self.nodes)
+        corner = self.corner.astype(int)
+        before = np.concatenate([[0], np.cumsum(1 + corner)[:-1]])  # dof closing segment k-1
+        after = before + corner                                     # dof opening segment k
         q = np.arange(len(self))
         rows = np.concatenate([q, q])
-        cols = np.concatenate([self.segment, (self.segment + 1) % m])
+        cols = np.concatenate([after[self.segment], before[(self.segment + 1) % m]])
         vals = np.concatenate([1.0 - self.t, self.t])
-        return rows, cols, vals
+        n_dofs = int(m + corner.sum())
+        dof_nodes = np.repeat(np.arange(m), 1 + corner)
+        return rows, cols, vals, n_dofs, dof_nodes
 
 
 class Domain:
@@ -197,6 +215,9 @@ class Domain:
     def boundary_breaks(self, spacing):  # pragma: no cover - abstract
         """Arc-length positions (M,) of the boundary nodes, increasing, corners included."""
         raise NotImplementedError
+
+    #: arc-length positions of the corners of Γ (none for a smooth boundary)
+    corners = np.zeros(0)
 
     # -- nodes ----------------------------------------------------------------------
     def nodes(self, spacing, kind="lattice", rng=0, jitter=0.25):
@@ -264,7 +285,8 @@ class Domain:
         t = np.tile(xi, len(s))
         pts, nrm = self.curve(sq)
         node_pts, _ = self.curve(s)
-        return BoundaryRule(pts, nrm, wq, seg, t, node_pts)
+        corner = np.isin(np.round(s, 12), np.round(self.corners, 12))
+        return BoundaryRule(pts, nrm, wq, seg, t, node_pts, corner)
 
     def _clipped_rule(self, cell_size, order):
         """Square cells over the bounding box; Gauss points outside Ω dropped."""
@@ -324,6 +346,7 @@ class Rectangle(Domain):
         w, h = upper - lower
         # corners at arc length 0 (lower-left), w, w + h, 2w + h (counter-clockwise)
         self._corners = np.array([0.0, w, w + h, 2 * w + h, 2 * (w + h)])
+        self.corners = self._corners[:-1]
 
     def __repr__(self):
         return f"Rectangle(lower={tuple(map(float, self.lower))}, upper={tuple(map(float, self.upper))})"

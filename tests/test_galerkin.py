@@ -1,0 +1,218 @@
+"""Element-free Galerkin for (11)–(14): quadrature, weak form, boundary conditions, convergence."""
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings, strategies as st
+
+from meshfree_lab import galerkin as G
+from meshfree_lab.kernels import QuarticSpline, WendlandC2
+from meshfree_lab.quadrature import Disk, Rectangle, as_domain, gauss_legendre
+from meshfree_lab.rates import fit_rate
+from meshfree_lab.reference import fem
+from meshfree_lab.reference.exact import manufactured
+
+SQUARE = manufactured("sin(pi*x)*sin(pi*y)", operator="reaction_diffusion")
+DISK = manufactured("cos(pi*(x**2 + y**2)/2)", operator="reaction_diffusion")
+
+
+def _study(m, domain, ns, **kw):
+    hs, e0, e1 = [], [], []
+    for n in ns:
+        s = G.solve(m.f, domain, 1.0 / n, **kw)
+        a, b = s.errors(m.u, m.grad)
+        hs.append(1.0 / n)
+        e0.append(a)
+        e1.append(b)
+    return fit_rate(hs, e0), fit_rate(hs, e1), e0[-1], e1[-1]
+
+
+# ---------------------------------------------------------------------------------------
+# quadrature
+@settings(max_examples=30, deadline=None)
+@given(order=st.integers(1, 6), a=st.integers(0, 11), b=st.integers(0, 11),
+       cell=st.sampled_from([0.5, 0.25, 0.2]))
+def test_tensor_gauss_exact_for_polynomials(order, a, b, cell):
+    """n×n Gauss–Legendre on square cells integrates x^a y^b exactly when a, b ≤ 2n − 1."""
+    rule = Rectangle((0.0, -1.0), (2.0, 1.0)).interior_rule(cell, order)
+    got = rule.integrate(rule.points[:, 0] ** a * rule.points[:, 1] ** b)
+    exact = 2.0 ** (a + 1) / (a + 1) * (1 - (-1) ** (b + 1)) / (b + 1)
+    if a <= 2 * order - 1 and b <= 2 * order - 1:
+        assert got == pytest.approx(exact, rel=1e-12, abs=1e-12)
+
+
+def test_gauss_legendre_weights():
+    for n in range(1, 8):
+        x, w = gauss_legendre(n)
+        assert w.sum() == pytest.approx(1.0) and np.all((x > 0) & (x < 1))
+
+
+def test_disk_polar_cells_exact_geometry_and_divergence_theorem():
+    """Polar cells tile the disk exactly; ∫ div F = ∮ F·n to round-off (interior + boundary rules)."""
+    d = Disk((0.3, -0.2), 1.5)
+    rule, brule = d.interior_rule(0.2, 5), d.boundary_rule(0.2, 5)
+    assert rule.weights.sum() == pytest.approx(d.area, rel=1e-12)
+    assert brule.weights.sum() == pytest.approx(d.perimeter, rel=1e-12)
+    x, y = rule.points.T
+    div = 2 * x * y + np.cos(y) * np.exp(x) + 3 * y**2          # F = (x² y + e^x cos y, y³)
+    X, Y = brule.points.T
+    flux = (X**2 * Y + np.exp(X) * np.cos(Y)) * brule.normals[:, 0] + Y**3 * brule.normals[:, 1]
+    assert rule.integrate(div) == pytest.approx(brule.integrate(flux), rel=1e-9)
+    assert np.allclose(np.linalg.norm(brule.normals, axis=1), 1.0)
+
+
+def test_clipped_cells_lose_area_at_first_order():
+    """Dropping outside Gauss points: |Ω| error O(cell) (vs exact polar cells)."""
+    d = Disk(cells="clipped")
+    errs = [abs(d.interior_rule(c, 4).weights.sum() - np.pi) for c in (0.2, 0.1, 0.05)]
+    assert all(e > 1e-4 for e in errs)
+    assert 0.5 < fit_rate([0.2, 0.1, 0.05], errs) < 2.5
+
+
+def test_rectangle_boundary_rule_and_corner_multipliers():
+    d = Rectangle((0, 0), (2, 1))
+    b = d.boundary_rule(0.25, 3)
+    assert b.weights.sum() == pytest.approx(6.0) and b.corner.sum() == 4
+    rows, cols, vals, n, dof_nodes = b.hat_functions()
+    assert n == len(b.nodes) + 4
+    # the hat functions form a partition of unity on Γ
+    assert np.allclose(np.bincount(rows, weights=vals, minlength=len(b)), 1.0)
+
+
+def test_as_domain():
+    assert isinstance(as_domain("square"), Rectangle) and isinstance(as_domain("disk"), Disk)
+    assert isinstance(as_domain(((0, 0), (1, 2))), Rectangle)
+    with pytest.raises(ValueError, match="unknown domain"):
+        as_domain("triangle")
+
+
+# ---------------------------------------------------------------------------------------
+# weak form (eqs. 13, 14)
+def test_integration_by_parts_identity_sympy():
+    """∫(−Δu + u)v = ∫(∇u·∇v + uv) − ∮ ∂ₙu v; the boundary term vanishes because v ∈ H¹₀."""
+    x, y = sp.symbols("x y")
+    u = sp.exp(x) * sp.cos(y) + x * y**2          # u ≠ 0 on Γ: (12) is not what kills the term
+    v = x * (1 - x) * y * (1 - y) * (1 + x)       # v = 0 on Γ
+    lhs = sp.integrate((-sp.diff(u, x, 2) - sp.diff(u, y, 2) + u) * v, (x, 0, 1), (y, 0, 1))
+    rhs = sp.integrate(sp.diff(u, x) * sp.diff(v, x) + sp.diff(u, y) * sp.diff(v, y) + u * v,
+                       (x, 0, 1), (y, 0, 1))
+    assert sp.simplify(lhs - rhs) == 0
+    w = 1 + x                                      # w ≠ 0 on Γ: the boundary term survives
+    lhs_w = sp.integrate((-sp.diff(u, x, 2) - sp.diff(u, y, 2) + u) * w, (x, 0, 1), (y, 0, 1))
+    rhs_w = sp.integrate(sp.diff(u, x) * sp.diff(w, x) + sp.diff(u, y) * sp.diff(w, y) + u * w,
+                         (x, 0, 1), (y, 0, 1))
+    assert abs(float(lhs_w - rhs_w)) > 0.1
+
+
+def test_stiffness_symmetric_and_matches_weak_form():
+    """K = Bᵀ W B is symmetric (Bubnov) and uᵀ K u = A(u^h, u^h) for u^h = Σ Ψ_I u_I."""
+    d, h, w = Rectangle(), 0.125, QuarticSpline(2)
+    nodes, _ = d.nodes(h)
+    rule = d.interior_rule(h, 4)
+    s = G.shape_matrices(rule.points, nodes, 2.5 * h, 1, w)
+    k = G.stiffness(s, rule.weights)
+    assert abs(k - k.T).max() < 1e-12
+    c = np.random.default_rng(1).normal(size=len(nodes))
+    a = rule.integrate((s[(1, 0)] @ c) ** 2 + (s[(0, 1)] @ c) ** 2 + (s[(0, 0)] @ c) ** 2)
+    assert c @ (k @ c) == pytest.approx(a, rel=1e-12)
+
+
+def test_no_kronecker_delta():
+    """MLS: Ψ_I(x_J) ≠ δ_IJ (claim:no-kronecker-delta) and interior functions reach Γ."""
+    d, h = Rectangle(), 0.125
+    nodes, nb = d.nodes(h)
+    assert G.nodal_interpolation_error(nodes, 2.5 * h, 1, QuarticSpline(2)) > 0.1
+
+
+# ---------------------------------------------------------------------------------------
+# patch test and convergence
+@pytest.mark.parametrize("bc", ["lagrange", "nitsche"])
+def test_patch_test_improves_with_quadrature(bc):
+    """Linear u reproduced by m = 1 EFG, up to the quadrature error (the EFG patch test)."""
+    lin = manufactured("1 + 2*x - y", operator="reaction_diffusion")
+    errs = [G.solve(lin.f, "square", 1 / 6, order=1, bc=bc, g=lin.u, quadrature_order=q)
+            .errors(lin.u, lin.grad)[0] for q in (2, 8)]
+    assert errs[1] < 1e-6 and errs[1] < errs[0] / 100
+
+
+@pytest.mark.parametrize("bc", ["lagrange", "nitsche"])
+def test_convergence_linear_basis(bc):
+    p0, p1, e0, e1 = _study(SQUARE, "square", (4, 8, 16), order=1, bc=bc)
+    assert 1.8 < p0 < 2.6 and 0.9 < p1 < 1.4
+    assert e0 < 2e-4 and e1 < 1.5e-2
+
+
+def test_convergence_quadratic_basis():
+    p0, p1, e0, e1 = _study(SQUARE, "square", (4, 8, 12), order=2, bc="nitsche")
+    assert 2.5 < p0 < 3.6 and 1.6 < p1 < 2.4
+    assert e0 < 6e-5 and e1 < 4e-3
+
+
+def test_convergence_disk_linear():
+    p0, p1, e0, e1 = _study(DISK, "disk", (4, 8, 16), order=1, bc="lagrange")
+    assert 1.8 < p0 < 2.6 and 0.9 < p1 < 1.4 and e0 < 5e-4
+
+
+def test_penalty_with_beta_over_h_is_first_order_in_l2():
+    """β/h penalty is inconsistent: the L2 rate falls below 2; β/h² (p = m + 1) restores it."""
+    p_1 = _study(SQUARE, "square", (8, 16, 32), order=1, bc="penalty", beta=100.0)[0]
+    p_2 = _study(SQUARE, "square", (8, 16, 32), order=1, bc="penalty", beta=10.0,
+                 penalty_power=2.0)[0]
+    assert p_1 < 1.6 and p_2 > 1.9
+
+
+def test_nodal_imposition_fails():
+    """Setting u_I = g(x_I) at boundary nodes leaves u^h ≠ g on Γ: slow H1 convergence."""
+    p0, p1, e0, e1 = _study(SQUARE, "square", (8, 16, 32), order=1, bc="nodal")
+    p0n, p1n, e0n, e1n = _study(SQUARE, "square", (8, 16, 32), order=1, bc="nitsche")
+    assert p1 < 0.75 and e1 > 5 * e1n
+    s = G.solve(SQUARE.f, "square", 1 / 16, order=1, bc="nodal")
+    assert s.boundary_error()[1] > 1e-3
+    assert G.solve(SQUARE.f, "square", 1 / 16, order=1, bc="lagrange").boundary_error()[1] < 2e-3
+
+
+def test_fast_derivatives_fail_in_the_weak_form():
+    """Kim–Kim fast Ψ^[α] in place of ∇Ψ: no H1 convergence (claim:fast-derivatives-galerkin)."""
+    p0, p1, e0, e1 = _study(SQUARE, "square", (8, 16, 32), order=1, bc="nitsche",
+                            derivatives="fast")
+    assert p1 < 0.7 and e1 > 0.1
+
+
+def test_petrov_galerkin_converges():
+    p0, p1, e0, e1 = _study(SQUARE, "square", (4, 8, 16), order=1, bc="nitsche",
+                            test_window=WendlandC2(2), test_support=2.0)
+    assert 1.8 < p0 < 2.6 and 0.9 < p1 < 1.4
+
+
+def test_nonhomogeneous_dirichlet_and_fem_agreement():
+    m = manufactured("exp(x)*sin(y) + x*y", operator="reaction_diffusion")
+    s = G.solve(m.f, "square", 1 / 12, order=2, bc="lagrange", g=m.u)
+    ref = fem.solve(fem.square_mesh(24), m.f, reaction=1.0, dirichlet=m.u, element="P2")
+    pts = np.random.default_rng(3).uniform(0.05, 0.95, size=(50, 2))
+    assert np.max(np.abs(s.u(pts) - ref.u(pts))) < 1e-4
+    assert np.max(np.abs(s.grad(pts) - ref.grad(pts))) < 5e-3
+
+
+def test_nitsche_constant_bounds_beta():
+    c = G.nitsche_constant("square", 1 / 8, order=1)
+    assert 1.0 < c < 20 and G.DEFAULT_BETA["nitsche"] > 2 * c
+
+
+# ---------------------------------------------------------------------------------------
+# bad input
+def test_bad_input_messages():
+    with pytest.raises(ValueError, match="unknown bc 'dirichlet'"):
+        G.solve(SQUARE.f, "square", 0.25, bc="dirichlet")
+    with pytest.raises(ValueError, match="covered by no node support"):
+        G.solve(SQUARE.f, "square", 0.25, support=0.6)
+    with pytest.raises(ValueError, match=r"MLS shape functions at the interior quadrature points "
+                                         r"failed: evaluation point \d+ at \["):
+        G.solve(SQUARE.f, "square", 0.25, order=2, support=1.1)
+    with pytest.raises(ValueError, match="order must be"):
+        G.solve(SQUARE.f, "square", 0.25, order=3)
+    with pytest.raises(ValueError, match="spacing"):
+        G.solve(SQUARE.f, "square", -0.1)
+    with pytest.raises(TypeError, match="f must be a callable"):
+        G.solve(1.0, "square", 0.25)
+    with pytest.raises(ValueError, match="multiplier"):
+        G.solve(SQUARE.f, "square", 0.25, bc="lagrange", multiplier="quadratic")
