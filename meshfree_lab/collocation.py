@@ -185,7 +185,7 @@ def assemble(nodes, f, *, dirichlet=None, neumann=None, neumann_labels=(), neuma
         if np.any(bad):
             k = int(np.flatnonzero(neu)[np.flatnonzero(bad)[0]])
             raise ValueError(
-                f"Neumann node {k} at {pts[k].tolist()} (label {nodes.labels[k]!r}) has normal "
+                f"Neumann node {k} at {pts[k].tolist()} (label '{nodes.labels[k]}') has normal "
                 f"{nrm[k].tolist()} of length {np.linalg.norm(nrm[k]):.3g}; Neumann rows need the "
                 f"outward unit normal: fix the NodeSet normals or make the node Dirichlet"
             )
