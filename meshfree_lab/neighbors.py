@@ -118,20 +118,37 @@ def find_pairs(x_eval, x_nodes, radius, *, eval_radius=None):
     if not np.all(np.isfinite(rad)) or np.any(rad <= 0):
         raise ValueError("radius must be positive and finite (check h or rho)")
 
-    rmax = float(rad.max()) if rad.size else 0.0
-    if n_eval == 0 or n_nodes == 0:
-        i = j = np.zeros(0, dtype=np.int64)
-    else:
-        tree_eval = cKDTree(x_eval)
-        tree_nodes = cKDTree(x_nodes)
-        coo = tree_eval.sparse_distance_matrix(tree_nodes, rmax, output_type="coo_matrix")
-        i = coo.row.astype(np.int64)
-        j = coo.col.astype(np.int64)
+    gather = eval_radius is not None
+    rows, cols = [], []
+    if n_eval and n_nodes:
+        # Search each class of radii within a factor 2 at its own largest radius: one
+        # search at the global maximum would return (R_max/R_min)^dim too many candidates
+        # when the radius varies (a density jump in SPH, graded nodes in MLS).
+        tree_fixed = cKDTree(x_nodes if gather else x_eval)
+        for members in _radius_classes(rad):
+            pts = (x_eval if gather else x_nodes)[members]
+            coo = cKDTree(pts).sparse_distance_matrix(
+                tree_fixed, float(rad[members].max()), output_type="coo_matrix")
+            keep = coo.data < rad[members][coo.row]  # strict: the rim has zero weight
+            a, b = members[coo.row[keep]], coo.col[keep]
+            rows.append(a if gather else b)
+            cols.append(b if gather else a)
+    i = np.concatenate(rows) if rows else np.zeros(0, dtype=np.int64)
+    j = np.concatenate(cols) if cols else np.zeros(0, dtype=np.int64)
+    # sort by (i, j) through scipy's CSR conversion (C speed, much faster than lexsort)
+    order = sp.csr_matrix((np.ones(i.size, dtype=np.int8), (i, j)), shape=(n_eval, n_nodes))
+    order.sort_indices()
+    i = np.repeat(np.arange(n_eval, dtype=np.int64), np.diff(order.indptr))
+    j = order.indices.astype(np.int64)
     dx = x_nodes[j] - x_eval[i]
     r = np.sqrt(np.einsum("pk,pk->p", dx, dx))
-    limit = rad[i] if eval_radius is not None else rad[j]
-    keep = r < limit
-    i, j, dx, r = i[keep], j[keep], dx[keep], r[keep]
-    order = np.lexsort((j, i))
-    return Pairs(i[order], j[order], dx[order], r[order], n_eval, n_nodes)
+    return Pairs(i, j, dx, r, n_eval, n_nodes)
 
+
+
+def _radius_classes(rad):
+    """Index arrays of the points whose radii lie within a factor 2 of each other."""
+    level = np.floor(np.log2(rad / rad.min())).astype(np.int64)
+    order = np.argsort(level, kind="stable")
+    bounds = np.flatnonzero(np.diff(level[order])) + 1
+    return np.split(order, bounds)

@@ -161,39 +161,26 @@ class KernelPairs:
         return self.pairs.matrix(values)
 
 
-def _radius_classes(radius):
-    """Group indices by radius into classes within a factor 2 (a handful of classes)."""
-    k = np.floor(np.log2(radius / radius.min())).astype(int)
-    return [np.flatnonzero(k == c) for c in np.unique(k)]
-
-
 def _binned_pairs(x_eval, x, *, eval_radius=None, node_radius=None):
     """Pairs with r < eval_radius[i] (gather) and/or r < node_radius[j] (scatter).
 
-    ``find_pairs`` searches every point at the largest radius before filtering, which
-    costs (h_max/h_min)^n too many candidates when h varies.  Here the points are
-    split into classes of radii within a factor 2 (a loop over a few classes, not
-    over points) and each class is searched at its own radius.  With both radii
-    given the union of the two pair sets is returned, sorted by (i, j).
+    With both radii given the union of the two pair sets is returned, sorted by
+    (i, j).  ``find_pairs`` searches each class of similar radii at its own radius,
+    so a varying h costs no extra candidates.
     """
     n_eval, n = len(x_eval), len(x)
     parts = []
     if eval_radius is not None:
-        for idx in _radius_classes(eval_radius):
-            p = find_pairs(x_eval[idx], x, None, eval_radius=eval_radius[idx])
-            parts.append((idx[p.i], p.j, p.dx, p.r))
+        parts.append(find_pairs(x_eval, x, None, eval_radius=eval_radius))
     if node_radius is not None:
-        for idx in _radius_classes(node_radius):
-            p = find_pairs(x_eval, x[idx], node_radius[idx])
-            parts.append((p.i, idx[p.j], p.dx, p.r))
-    if len(parts) == 1 and eval_radius is None:
-        i, j, dx, r = parts[0]
-        return Pairs(i, j, dx, r, n_eval, n)  # one class, already sorted by (i, j)
-    i = np.concatenate([q[0] for q in parts])
-    j = np.concatenate([q[1] for q in parts])
-    dx = np.concatenate([q[2] for q in parts])
-    r = np.concatenate([q[3] for q in parts])
-    key, first = np.unique(i * np.int64(n) + j, return_index=True)  # sorted by (i, j)
+        parts.append(find_pairs(x_eval, x, node_radius))
+    if len(parts) == 1:
+        return parts[0]
+    i = np.concatenate([p.i for p in parts])
+    j = np.concatenate([p.j for p in parts])
+    dx = np.concatenate([p.dx for p in parts])
+    r = np.concatenate([p.r for p in parts])
+    _, first = np.unique(i * np.int64(n) + j, return_index=True)  # sorted by (i, j)
     return Pairs(i[first], j[first], dx[first], r[first], n_eval, n)
 
 
