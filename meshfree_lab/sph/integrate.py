@@ -363,6 +363,9 @@ class NeighbourCache:
     sources.  The list stays exact (contains every pair with rᵢⱼ < κ hᵢⱼ) while
     2 maxᵢ|xᵢ − xᵢ⁽ᵇᵘⁱˡᵈ⁾| + κ maxᵢ(hᵢ − hᵢ⁽ᵇᵘⁱˡᵈ⁾) < skin; every call filters the
     candidates to the true pairs, so the result is the same as a fresh search.
+    A rebuild wraps periodic positions back into the box (``state.x`` in place);
+    between rebuilds particles may sit slightly outside it, which the fixed
+    image shifts account for.
 
     Parameters
     ----------
