@@ -179,6 +179,7 @@ class _Context:
     window: Kernel
     x_eval: np.ndarray
     nodes: np.ndarray
+    pair_weight: np.ndarray | None = None  # (P,) w_I of eq. (16) per pair, None for 1
 
     def monomial(self, beta):
         """ξ^β for every pair, shape (P,) (may be a view of a cached power: do not modify)."""
@@ -242,7 +243,7 @@ def _check_rho(rho, n_nodes):
     return arr
 
 
-def _prepare(x_eval, nodes, rho, order, window, *, check_counts=True):
+def _prepare(x_eval, nodes, rho, order, window, *, check_counts=True, node_weights=None):
     nodes = as_points(nodes, "nodes")
     dim = _check_dim(nodes.shape[1])
     x_eval = np.asarray(x_eval, dtype=float)
@@ -290,8 +291,19 @@ def _prepare(x_eval, nodes, rho, order, window, *, check_counts=True):
     lookup = {tuple(e): g for g, e in enumerate(exps2.tolist())}
     sum_index = np.array([[lookup[tuple(a + b)] for b in exps] for a in exps], dtype=np.int64)
     phi = window(pairs.r, rho_pair)
+    if node_weights is not None:
+        w = np.asarray(node_weights, dtype=float)
+        if w.shape != (len(nodes),) or not np.all(np.isfinite(w)) or np.any(w <= 0):
+            raise ValueError(
+                f"node_weights must be positive and finite with shape ({len(nodes)},) "
+                f"(the w_I of eq. 16, e.g. nodal volumes), got shape {w.shape}"
+            )
+        pair_weight = w[pairs.j]
+        phi = phi * pair_weight
+    else:
+        pair_weight = None
     ctx = _Context(pairs, counts, starts, dim, order, exps, exps2, sum_index, scale, rho_pair,
-                   powers, np.empty((k, len(pairs))), phi, window, x_eval, nodes)
+                   powers, np.empty((k, len(pairs))), phi, window, x_eval, nodes, pair_weight)
     for c, beta in enumerate(exps):
         ctx.basis[c] = ctx.monomial(beta)
     return ctx
@@ -448,6 +460,7 @@ def shape_functions(
     *,
     cond_max=COND_MAX,
     return_info=False,
+    node_weights=None,
 ):
     """MLS shape functions Ψ_I^[α] as sparse operators (sections 3.1 and 4).
 
@@ -475,7 +488,10 @@ def shape_functions(
         |α| ≤ 2; the window must be differentiable at every pair (not the Kim–Kim
         window at an evaluation point that coincides with a node).
     cond_max : float
-        Largest accepted cond₂(M(x)) (default 1e12).
+        Largest accepted condition number of M(x) (default 1e12), measured as
+        κ_F = ‖M‖_F ‖M⁻¹‖_F (cheap once M⁻¹ is known; cond₂ ≤ κ_F ≤ k cond₂).
+    node_weights : array_like, shape (n_nodes,), optional
+        The weights w_I of eq. (16) (e.g. nodal volumes in RKPM); default 1.
     return_info : bool
         Also return a dict with ``"cond"`` (n_eval,), ``"scale"`` (n_eval,) and
         ``"pairs"`` (the ``Pairs``).
@@ -495,7 +511,7 @@ def shape_functions(
         point, its condition number), non-differentiable window for ``"exact"``.
     """
     method = _check_method(method)
-    ctx = _prepare(x_eval, nodes, rho, order, window)
+    ctx = _prepare(x_eval, nodes, rho, order, window, node_weights=node_weights)
     alphas = _check_derivatives(derivatives, ctx.dim, ctx.order, method)
     pairs = ctx.pairs
     m = ctx.moments(ctx.phi)
@@ -544,6 +560,10 @@ def _window_derivatives(ctx, need_second):
         uu = unit[:, :, None] * unit[:, None, :]
         hess = d2[:, None, None] * uu + over_r[:, None, None] * (eye - uu)
         hess[at_node] = d2[at_node, None, None] * eye
+    if ctx.pair_weight is not None:
+        grad = grad * ctx.pair_weight[:, None]
+        if hess is not None:
+            hess = hess * ctx.pair_weight[:, None, None]
     return grad, hess
 
 

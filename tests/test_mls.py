@@ -7,9 +7,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import sympy
+
 from meshfree_lab import mls
 from meshfree_lab.kernels import CubicSpline, KimKimWindow, QuarticSpline, WendlandC2
-from meshfree_lab.nodes import jittered_lattice
+from meshfree_lab.nodes import jittered_lattice, lattice
+from meshfree_lab.rates import fit_rate
 
 
 def _poly(coef, exps, x):
@@ -130,3 +133,258 @@ def test_bad_input_messages():
     line = np.column_stack([np.linspace(0, 1, 11), np.linspace(0, 1, 11)])
     with pytest.raises(ValueError, match="cond"):
         mls.shape_functions(np.array([[0.5, 0.5]]), line, 0.5, 1)
+
+
+def test_reproduction_3d():
+    rng = np.random.default_rng(2)
+    nodes = jittered_lattice([0.0] * 3, [1.0] * 3, 1 / 7, rng, amplitude=0.3)
+    x_eval = rng.uniform(0.3, 0.7, (10, 3))
+    ops = mls.shape_functions(x_eval, nodes, 3.6 / 7, 2)
+    assert len(ops) == 10  # every α with |α| ≤ 2 in 3D
+    u = 1 + nodes[:, 0] * nodes[:, 2] - 2 * nodes[:, 1] ** 2
+    assert np.abs(ops[(1, 0, 1)] @ u - 1).max() < 1e-10
+    assert np.abs(ops[(0, 1, 0)] @ u + 4 * x_eval[:, 1]).max() < 1e-11
+    assert np.abs(ops[(0, 0, 0)] @ u - (1 + x_eval[:, 0] * x_eval[:, 2] - 2 * x_eval[:, 1] ** 2)).max() < 1e-12
+
+
+def test_node_weights_keep_reproduction():
+    nodes, x_eval, h, rng = _cloud(2, 9, 10)
+    w = rng.uniform(0.5, 2.0, len(nodes))
+    u = nodes[:, 0] ** 2 - nodes[:, 0] * nodes[:, 1]
+    for method, window in (("fast", None), ("exact", WendlandC2(2))):
+        ops = mls.shape_functions(x_eval, nodes, 3 * h, 2, window, method=method, node_weights=w)
+        assert np.abs(ops[(1, 0)] @ u - (2 * x_eval[:, 0] - x_eval[:, 1])).max() < 1e-11
+        assert np.abs(ops[(1, 1)] @ u + 1).max() < 1e-9
+    plain = mls.shape_functions(x_eval, nodes, 3 * h, 2)[(0, 0)]
+    weighted = mls.shape_functions(x_eval, nodes, 3 * h, 2, node_weights=w)[(0, 0)]
+    assert abs(plain - weighted).max() > 1e-3  # the weights do change Ψ (not just a no-op)
+
+
+def _sympy_mls_1d(nodes, rho, order, x0_values, j=4):
+    """MLS of section 3.1/4 by hand in sympy: Ψ, dΨ/dx, d²Ψ/dx² and the fast Ψ^[1], Ψ^[2].
+
+    x stays strictly between the two middle nodes, so |x_I − x| is a polynomial there and
+    every Ψ_I is a ratio of polynomials: Ψ_I = e₀ᵀ adj(M) P_I Φ_I / det M.
+    """
+    x = sympy.symbols("x", real=True)
+    mid = (nodes[1] + nodes[2]) / 2
+    dist = [(x - xi) if xi < mid else (xi - x) for xi in nodes]
+    phi = [sympy.expand((1 - d / rho) ** j / rho) for d in dist]
+    pvec = [sympy.Matrix([((xi - x) / rho) ** e for e in range(order + 1)]) for xi in nodes]
+    m = sympy.zeros(order + 1, order + 1)
+    for p, f in zip(pvec, phi):
+        m += p * p.T * f
+    m = m.applyfunc(sympy.expand)
+    det = sympy.expand(m.det(method="berkowitz"))
+    adj = m.adjugate(method="berkowitz").applyfunc(sympy.expand)
+    out = {x0: ([], [], [], [], []) for x0 in x0_values}
+    for p, f in zip(pvec, phi):
+        num = (adj * p).applyfunc(lambda e: sympy.expand(e * f))  # det · M⁻¹ P Φ
+        psi = num[0] / det
+        d1, d2 = sympy.diff(psi, x), sympy.diff(psi, x, 2)
+        for x0 in x0_values:
+            v, g1, g2, f1, f2 = out[x0]
+            v.append(float(psi.subs(x, x0)))
+            g1.append(float(d1.subs(x, x0)))
+            g2.append(float(d2.subs(x, x0)))
+            f1.append(float((num[1] / det / rho).subs(x, x0)))
+            f2.append(float((2 * num[2] / det / rho**2).subs(x, x0)))
+    return out
+
+
+def test_sympy_derivation_1d():
+    """The library equals a symbolic MLS derivation (4 nodes, m = 2, Kim–Kim window) to round-off."""
+    nodes_q = [sympy.Rational(0), sympy.Rational(3, 10), sympy.Rational(7, 10), sympy.Rational(1)]
+    rho = sympy.Rational(6, 5)
+    x0s = [sympy.Rational(2, 5), sympy.Rational(1, 2), sympy.Rational(13, 20)]
+    ref = _sympy_mls_1d(nodes_q, rho, 2, x0s)
+    nodes = np.array([float(v) for v in nodes_q])[:, None]
+    xe = np.array([float(v) for v in x0s])[:, None]
+    fast = mls.shape_functions(xe, nodes, float(rho), 2, KimKimWindow(1, 4))
+    exact = mls.shape_functions(xe, nodes, float(rho), 2, KimKimWindow(1, 4), method="exact")
+    for row, x0 in enumerate(x0s):
+        value, d1, d2, fast1, fast2 = ref[x0]
+        assert np.allclose(fast[(0,)].toarray()[row], value, rtol=0, atol=1e-13)
+        assert np.allclose(exact[(0,)].toarray()[row], value, rtol=0, atol=1e-13)
+        assert np.allclose(fast[(1,)].toarray()[row], fast1, rtol=0, atol=1e-12)
+        assert np.allclose(fast[(2,)].toarray()[row], fast2, rtol=0, atol=1e-11)
+        assert np.allclose(exact[(1,)].toarray()[row], d1, rtol=0, atol=1e-12)
+        assert np.allclose(exact[(2,)].toarray()[row], d2, rtol=0, atol=1e-10)
+        # the fast derivatives are *not* the derivatives of Ψ for 4 nodes and m = 2
+        assert np.abs(np.array(fast1) - np.array(d1)).max() > 1e-3
+
+
+def _trig(p):
+    a, b = 2 * p[:, 0] + 1, 3 * p[:, 1] - 0.5
+    return {
+        (0, 0): np.sin(a) * np.cos(b), (1, 0): 2 * np.cos(a) * np.cos(b),
+        (0, 1): -3 * np.sin(a) * np.sin(b), (2, 0): -4 * np.sin(a) * np.cos(b),
+        (1, 1): -6 * np.cos(a) * np.sin(b), (0, 2): -9 * np.sin(a) * np.cos(b),
+    }
+
+
+def convergence_study(order, ns=(12, 17, 24, 34), n_eval=200, seed=3):
+    """RMS errors of fast and exact Ψ^[α] on sin·cos data, and their gap, on jittered lattices."""
+    rng = np.random.default_rng(seed)
+    xe = rng.uniform(0.3, 0.7, (n_eval, 2))
+    ex = _trig(xe)
+    alphas = mls.multi_indices(2, min(order, 2))
+    hs, errs = [], {a: [] for a in alphas}
+    for n in ns:
+        h = 1.0 / n
+        nodes = jittered_lattice([0, 0], [1, 1], h, np.random.default_rng(7), amplitude=0.3)
+        u = _trig(nodes)[(0, 0)]
+        f = mls.shape_functions(xe, nodes, (order + 1.5) * h, order, WendlandC2(2), alphas)
+        e = mls.shape_functions(xe, nodes, (order + 1.5) * h, order, WendlandC2(2), alphas, "exact")
+        hs.append(h)
+        for a in alphas:
+            vf, ve = f[a] @ u, e[a] @ u
+            rms = lambda v: float(np.sqrt(np.mean(v**2)))  # noqa: E731
+            errs[a].append((rms(vf - ex[a]), rms(ve - ex[a]), rms(vf - ve)))
+    return np.array(hs), {a: np.array(v) for a, v in errs.items()}
+
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_convergence_fast_and_exact(order):
+    """Errors O(h^(m+1-|α|)) for both methods; their gap is of the same order (not smaller)."""
+    hs, errs = convergence_study(order)
+    caps = {2: (1e-4, 2e-2, 0.5), 3: (5e-5, 3e-4, 5e-2)}[order]  # finest RMS error per |α|
+    for a, e in errs.items():
+        theory = order + 1 - sum(a)
+        for col, name in ((0, "fast"), (1, "exact")):
+            rate = fit_rate(hs, e[:, col])
+            # slack above theory: the jittered lattice keeps part of the lattice symmetry, whose
+            # cancellations make some rates pre-asymptotically higher (up to +0.8 measured)
+            assert theory - 0.25 <= rate <= theory + 0.8, (a, name, rate)
+            assert e[-1, col] < caps[sum(a)], (a, name, e[-1, col])
+        if sum(a) == 0:
+            assert e[:, 2].max() < 1e-13  # Ψ^[0] is the same function in both methods
+        else:
+            assert abs(fit_rate(hs, e[:, 2]) - theory) <= 0.3, (a, fit_rate(hs, e[:, 2]))
+
+
+def test_moment_matrix_semidefinite_and_unisolvence():
+    """M = Vᵀ W V is symmetric positive SEMI-definite; definite iff the nodes are P_m-unisolvent."""
+    rng = np.random.default_rng(4)
+    x0 = np.array([[0.0, 0.0]])
+    # generic cloud: definite
+    cloud = rng.uniform(-0.6, 0.6, (12, 2))
+    m, _ = mls.moment_matrices(x0, cloud, 1.0, 2)
+    assert np.allclose(m, np.swapaxes(m, 1, 2))
+    assert np.linalg.eigvalsh(m[0]).min() > 0
+    # rank(M) = rank of the Vandermonde matrix of the neighbours, for every counterexample
+    theta = rng.uniform(0, 2 * np.pi, 9)
+    circle = 0.5 * np.column_stack([np.cos(theta), np.sin(theta)])  # x²+y²−1/4 vanishes: m = 2 fails
+    t = rng.uniform(-0.7, 0.7, 9)
+    line = np.column_stack([t, 0.3 * t + 0.05])  # collinear: m = 1 fails
+    s1, s2 = rng.uniform(-0.6, 0.6, 5), rng.uniform(-0.6, 0.6, 5)
+    two_lines = np.vstack([np.column_stack([s1, 0.2 + 0 * s1]), np.column_stack([-0.1 + 0 * s2, s2])])
+    for pts, order in ((circle, 2), (line, 1), (two_lines, 2)):
+        m, _ = mls.moment_matrices(x0, pts, 1.0, order)
+        lam = np.linalg.eigvalsh(m[0])
+        assert lam.min() > -1e-14 * lam.max()  # semi-definite
+        assert lam.min() < 1e-12 * lam.max()  # but singular
+        vander = mls.polynomial_basis(pts, order)
+        assert np.linalg.matrix_rank(vander) < vander.shape[1]
+        assert np.isinf(mls.moment_condition(x0, pts, 1.0, order)[0]) or mls.moment_condition(
+            x0, pts, 1.0, order)[0] > 1e12
+        with pytest.raises(ValueError, match="unisolvent"):
+            mls.shape_functions(x0, pts, 1.0, order)
+    # the same circle is fine for m = 1, and perturbing it off the conic restores m = 2
+    assert mls.moment_condition(x0, circle, 1.0, 1)[0] < 1e3
+    bumped = circle * (1 + 0.2 * rng.uniform(-1, 1, (9, 1)))
+    assert mls.moment_condition(x0, bumped, 1.0, 2)[0] < 1e8
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10**6), order=st.sampled_from([1, 2, 3]))
+def test_moment_matrix_psd_random(seed, order):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-1, 1, (rng.integers(1, 15), 2))
+    m, _ = mls.moment_matrices(np.zeros((1, 2)), pts, 1.5, order)
+    lam = np.linalg.eigvalsh(m[0])
+    assert lam.min() >= -1e-13 * max(lam.max(), 1e-300)
+    vander = mls.polynomial_basis(pts[np.linalg.norm(pts, axis=1) < 1.5] / 1.5, order)
+    definite = lam.min() > 1e-9 * lam.max()
+    if np.linalg.matrix_rank(vander, tol=1e-6) < vander.shape[1]:
+        assert not definite
+
+
+def _local_arrays(x, nodes, rho, order, window=None):
+    """For one point x: neighbours, ξ_I = (x_I − x)/ρ, Φ_I and M⁻¹ (small dense teaching arrays)."""
+    window = window or KimKimWindow(2, 4)
+    d = nodes - x
+    r = np.linalg.norm(d, axis=1)
+    near = r < rho
+    m, scale = mls.moment_matrices(x[None], nodes, rho, order, window)
+    return near, d[near] / rho, window(r[near], rho), np.linalg.inv(m[0])
+
+
+def test_shift_sign_of_fast_formula():
+    """P((X_I − X)/ρ) gives +∂^α u; the opposite shift (X − X_I) gives (−1)^|α| ∂^α u."""
+    nodes = jittered_lattice([0, 0], [1, 1], 0.1, np.random.default_rng(1), amplitude=0.3)
+    x = np.array([0.52, 0.47])
+    rho = 0.3
+    near, xi, phi, minv = _local_arrays(x, nodes, rho, 2)
+    u = 1 + nodes[near, 0] ** 3 * 0 + 2 * nodes[near, 0] - nodes[near, 1] + nodes[near, 0] * nodes[near, 1]
+    exps = mls.basis_exponents(2, 2)
+    for flip, sign_odd in ((1.0, 1.0), (-1.0, -1.0)):
+        p = mls.polynomial_basis(flip * xi, 2)
+        minv_f = np.linalg.inv((p * phi[:, None]).T @ p)
+        for c, a in enumerate(map(tuple, exps)):
+            fac = math.prod(math.factorial(v) for v in a) / rho ** sum(a)
+            psi = fac * (minv_f[c] @ (p * phi[:, None]).T)
+            exact = {(0, 0): 1 + 2 * x[0] - x[1] + x[0] * x[1], (1, 0): 2 + x[1], (0, 1): -1 + x[0],
+                     (1, 1): 1.0, (2, 0): 0.0, (0, 2): 0.0}[a]
+            assert abs(psi @ u - (sign_odd ** sum(a)) * exact) < 1e-12
+
+
+def test_printed_2d_vector_entries():
+    """Section 4's 2D vector: the corrected entries reproduce, the printed entries 4–6 do not."""
+    nodes = jittered_lattice([0, 0], [1, 1], 0.1, np.random.default_rng(2), amplitude=0.3)
+    x = np.array([0.5, 0.5]) + 0.013
+    rho = 0.31
+    near, xi, phi, minv = _local_arrays(x, nodes, rho, 2)
+    dx, dy = xi[:, 0] * rho, xi[:, 1] * rho
+    corrected = np.stack([np.ones_like(dx), dx / rho, dy / rho, dx**2 / rho**2, dx * dy / rho**2,
+                          dy**2 / rho**2])
+    printed = np.stack([np.ones_like(dx), dx / rho, dy / rho, dx**2 / rho, rho / (dx * dy), rho / dy**2])
+    lhs_scale = np.array([1, rho, rho, rho**2 / 2, rho**2, rho**2 / 2])  # left-hand factors, as printed
+    u = 0.3 + nodes[near, 0] ** 2 + 3 * nodes[near, 0] * nodes[near, 1] - nodes[near, 1] ** 2
+    exact = np.array([0.3 + x[0] ** 2 + 3 * x[0] * x[1] - x[1] ** 2, 2 * x[0] + 3 * x[1],
+                      3 * x[0] - 2 * x[1], 2.0, 3.0, -2.0])
+    psi_ok = (minv @ (corrected * phi)) / lhs_scale[:, None]
+    psi_bad = (minv @ (printed * phi)) / lhs_scale[:, None]
+    assert np.abs(psi_ok @ u - exact).max() < 1e-11
+    lib = mls.shape_functions(x[None], nodes, rho, 2)
+    for c, a in enumerate(mls.multi_indices(2, 2)):
+        assert np.abs(lib[a].toarray()[0, near] - psi_ok[c]).max() < 1e-9 * np.abs(psi_ok[c]).max()
+    # M⁻¹ mixes all six entries, so the garbled entries 4–6 spoil every row, even 1–3
+    bad = np.abs(psi_bad @ u - exact)
+    assert np.all(bad > 1e-2), bad
+    # each garbled entry alone is enough to break reproduction
+    for c in (3, 4, 5):
+        one = corrected.copy()
+        one[c] = printed[c]
+        assert np.abs((minv @ (one * phi)) / lhs_scale[:, None] @ u - exact).max() > 1e-2
+
+
+def test_figure1_symmetries():
+    """Figure 1 panels: the central node's Ψ^[α] on a square lattice has the parity of ∂^α."""
+    h = 0.1
+    nodes = lattice([-0.5, -0.5], [0.5, 0.5], h)
+    centre = int(np.argmin(np.linalg.norm(nodes, axis=1)))
+    g = np.linspace(-0.33, 0.33, 23)
+    gx, gy = np.meshgrid(g, g, indexing="ij")
+    pts = np.column_stack([gx.ravel(), gy.ravel()])
+    ops = mls.shape_functions(pts, nodes, 3.2 * h, 2, KimKimWindow(2, 4))
+    for a, op in ops.items():
+        f = op[:, centre].toarray().reshape(gx.shape)
+        assert np.allclose(f[::-1, :], (-1) ** a[0] * f, atol=1e-12 * np.abs(f).max())
+        assert np.allclose(f[:, ::-1], (-1) ** a[1] * f, atol=1e-12 * np.abs(f).max())
+        if a in ((1, 0), (2, 0)):
+            b = (a[1], a[0])
+            fb = ops[b][:, centre].toarray().reshape(gx.shape)
+            assert np.allclose(f.T, fb, atol=1e-12 * np.abs(f).max())
+    psi0 = ops[(0, 0)][:, centre].toarray().reshape(gx.shape)
+    assert psi0[11, 11] == psi0.max() and 0.2 < psi0.max() < 1.0  # peak at the node, no Kronecker δ
