@@ -21,12 +21,17 @@ systems, by GMRES / BiCGSTAB with an incomplete-LU preconditioner.
 
 Support radius rule
 -------------------
-``rho=None`` uses ρ = ``rho_factor`` · Δx with the default ``rho_factor`` of
-``DEFAULT_RHO_FACTOR`` (order m → factor): 3.0 for m = 2, 4.0 for m = 3, 4.5 for
-m = 4 (Kim–Kim window, support ρ).  A corner node sees only a quarter disk of radius
-ρ, which must hold well over k = (m+1)(m+2)/2 nodes for a well-conditioned moment
-matrix; these factors are the smallest multiples that pass on lattices and on
-jittered and Halton clouds in the chapter's study of ρ/Δx (book/06).
+``rho=None`` uses ρ = ``DEFAULT_RHO_FACTOR[order]`` · Δx (Kim–Kim window, support ρ):
+3.0 for m = 2 and 4.0 for m = 3.  A corner node sees only a quarter disk of radius ρ,
+which must hold comfortably more than k = (m+1)(m+2)/2 nodes for a well-conditioned
+moment matrix: m = 3 fails at ρ ≤ 3Δx on a lattice (8 neighbours < 10 at the corner).
+For m = 3, 4Δx is the smallest multiple of Δx/2 that is safe on lattices,
+jittered and Halton clouds with Dirichlet and Neumann rows (3.5Δx passes, with
+condition numbers up to 6e5 on Halton clouds).  For m = 2, 2.5Δx still works and
+is more accurate for Dirichlet problems, but Neumann rows (one-sided first
+derivatives) prefer a larger support: 3Δx is the compromise (study of ρ/Δx in
+book/06).  The entries for m ≥ 4 follow the same spacing (≈ m + 1.5) but are not
+exercised by the book.  m ≥ 2 is required: the fast Ψ^[α] exist only for |α| ≤ m.
 """
 
 from __future__ import annotations
@@ -46,7 +51,7 @@ __all__ = ["solve_poisson", "CollocationSolution", "assemble", "CollocationSyste
            "DEFAULT_RHO_FACTOR", "default_rho"]
 
 #: ρ/Δx used when ``rho`` is not given, per polynomial order m
-DEFAULT_RHO_FACTOR = {1: 2.5, 2: 3.0, 3: 4.0, 4: 4.5, 5: 5.5, 6: 6.5}
+DEFAULT_RHO_FACTOR = {2: 3.0, 3: 4.0, 4: 5.5, 5: 6.5, 6: 7.5}
 
 #: systems whose estimated 1-norm condition number exceeds this are refused as singular
 COND_SINGULAR = 1e13
@@ -55,7 +60,8 @@ COND_SINGULAR = 1e13
 def default_rho(spacing, order):
     """The default support radius ρ = ``DEFAULT_RHO_FACTOR[order]`` · Δx (see module docstring)."""
     if order not in DEFAULT_RHO_FACTOR:
-        raise ValueError(f"no default rho for order {order}; pass rho explicitly")
+        raise ValueError(f"no default rho for order {order!r}: collocation of −Δu needs an integer "
+                         f"order m >= 2 (the fast Ψ^[2,0] exists only for m >= 2); pass rho for others")
     return DEFAULT_RHO_FACTOR[order] * float(spacing)
 
 
