@@ -537,12 +537,12 @@ def _window_derivatives(ctx, need_second):
     r, rho = pairs.r, ctx.rho_pair
     at_node = r <= 1e-14 * rho
     if np.any(at_node):
-        slope0 = float(np.asarray(w.dr(0.0, 1.0)))
+        slope0 = float(np.asarray(w._df(np.zeros(1)))[0])  # profile slope f'(0), q = r/ρ
         if slope0 != 0.0:
             p = int(np.flatnonzero(at_node)[0])
             raise ValueError(
-                f"method='exact' needs a window differentiable at the origin, but {w!r} has slope "
-                f"{slope0:g} at r = 0 and evaluation point {int(pairs.i[p])} coincides with node "
+                f"method='exact' needs a window differentiable at the origin, but {w!r} has profile "
+                f"slope f'(0) = {slope0:g} at r = 0 (a kink) and evaluation point {int(pairs.i[p])} coincides with node "
                 f"{int(pairs.j[p])}: use method='fast' (Kim & Kim derivatives need only a continuous "
                 f"window) or a C¹+ window such as QuarticSpline, WendlandC2 or CubicSpline"
             )
