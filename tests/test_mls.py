@@ -223,7 +223,8 @@ def _trig(p):
     }
 
 
-def convergence_study(order, ns=(12, 17, 24, 34), n_eval=200, seed=3):
+def convergence_study(order, ns=(12, 17, 24, 34), n_eval=200, seed=3, window=None,
+                      methods=("fast", "exact")):
     """RMS errors of fast and exact Ψ^[α] on sin·cos data, and their gap, on jittered lattices."""
     rng = np.random.default_rng(seed)
     xe = rng.uniform(0.3, 0.7, (n_eval, 2))
@@ -234,8 +235,10 @@ def convergence_study(order, ns=(12, 17, 24, 34), n_eval=200, seed=3):
         h = 1.0 / n
         nodes = jittered_lattice([0, 0], [1, 1], h, np.random.default_rng(7), amplitude=0.3)
         u = _trig(nodes)[(0, 0)]
-        f = mls.shape_functions(xe, nodes, (order + 1.5) * h, order, WendlandC2(2), alphas)
-        e = mls.shape_functions(xe, nodes, (order + 1.5) * h, order, WendlandC2(2), alphas, "exact")
+        w = window or WendlandC2(2)
+        f = mls.shape_functions(xe, nodes, (order + 1.5) * h, order, w, alphas)
+        e = (mls.shape_functions(xe, nodes, (order + 1.5) * h, order, w, alphas, "exact")
+             if "exact" in methods else f)
         hs.append(h)
         for a in alphas:
             vf, ve = f[a] @ u, e[a] @ u
@@ -261,6 +264,11 @@ def test_convergence_fast_and_exact(order):
             assert e[:, 2].max() < 1e-13  # Ψ^[0] is the same function in both methods
         else:
             assert abs(fit_rate(hs, e[:, 2]) - theory) <= 0.3, (a, fit_rate(hs, e[:, 2]))
+    # the fast derivatives converge at the same rates with the merely continuous Kim–Kim window
+    hs, errs = convergence_study(order, window=KimKimWindow(2, 4), methods=("fast",))
+    for a, e in errs.items():
+        rate = fit_rate(hs, e[:, 0])
+        assert order + 1 - sum(a) - 0.25 <= rate <= order + 1 - sum(a) + 0.8, (a, rate)
 
 
 def test_moment_matrix_semidefinite_and_unisolvence():
@@ -388,3 +396,33 @@ def test_figure1_symmetries():
             assert np.allclose(f.T, fb, atol=1e-12 * np.abs(f).max())
     psi0 = ops[(0, 0)][:, centre].toarray().reshape(gx.shape)
     assert psi0[11, 11] == psi0.max() and 0.2 < psi0.max() < 1.0  # peak at the node, no Kronecker δ
+
+
+def test_basis_exponents_and_size():
+    """k = (n+m)!/(n! m!) monomials, in the paper's order (1, x, y, x², xy, y²) for n = m = 2."""
+    assert [tuple(e) for e in mls.basis_exponents(2, 2)] == [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
+    for dim in (1, 2, 3):
+        for order in range(5):
+            exps = mls.basis_exponents(dim, order)
+            assert len(exps) == mls.basis_size(dim, order) == math.factorial(dim + order) // (
+                math.factorial(dim) * math.factorial(order))
+            assert len({tuple(e) for e in exps}) == len(exps) and exps.sum(axis=1).max() == order
+            assert np.all(np.diff(exps.sum(axis=1)) >= 0)  # graded
+    xi = np.array([[2.0, 3.0]])
+    assert np.allclose(mls.polynomial_basis(xi, 2), [[1, 2, 3, 4, 6, 9]])
+
+
+def test_printed_moment_matrix_is_rank_one():
+    """Eq. (16) as printed evaluates P at the free x, not at x_I: M = P Pᵀ ΣΦ is singular for k > 1."""
+    rng = np.random.default_rng(5)
+    nodes = rng.uniform(-1, 1, (30, 2))
+    xbar, x = np.zeros(2), np.array([0.2, -0.1])
+    phi = KimKimWindow(2, 4)(np.linalg.norm(nodes - xbar, axis=1), 1.5)
+    p_free = mls.polynomial_basis(((x - xbar) / 1.5)[None], 2)[0]
+    m_printed = np.outer(p_free, p_free) * phi.sum()
+    assert np.linalg.matrix_rank(m_printed) == 1
+    p_nodes = mls.polynomial_basis((nodes - xbar) / 1.5, 2)
+    m_right = (p_nodes * phi[:, None]).T @ p_nodes
+    assert np.linalg.matrix_rank(m_right) == 6
+    lib, _ = mls.moment_matrices(xbar[None], nodes, 1.5, 2)
+    assert np.allclose(lib[0], m_right, rtol=1e-13, atol=1e-15)

@@ -3,14 +3,163 @@
 from meshfree_lab.paper import Record
 
 NB = "05_mls_derivation.ipynb"
+T = "tests/test_mls.py"
 
 RECORDS = (
-    Record("eq:15", "3.1", "Local fit u^h(x, x̄) ≅ Pᵀ((x − x̄)/ρ) A(x̄, ρ)."),
-    Record("eq:16", "3.1", "A(x̄, ρ) = M⁻¹(x̄) Σ P u(x_I) Φ_ρ(x̄ − x_I) w_I, M = Σ P Pᵀ Φ_ρ w_I."),
-    Record("claim:moment-matrix-invertible", "3.1", "M is symmetric because Φ_ρ is, and positive definite, hence invertible."),
-    Record("eq:mls-shape-function", "3.1", "Ψ_I(x) = Pᵀ(0) M⁻¹(x) P((x − x_I)/ρ) Φ_ρ(x − x_I) w_I."),
-    Record("eq:fast-mlsrk", "4", "Ψ_I^[α](X) = (α!/ρ^|α|) e_αᵀ M⁻¹(X) P_m((X_I − X)/ρ) Φ_ρ(X_I − X), Φ_ρ(X) = ρ⁻ⁿ Φ(X/ρ)."),
-    Record("claim:fast-reproduces-polynomials", "4", "Ψ^[α] reproduces every polynomial of order ≤ m and all its derivatives exactly; only a continuous window is needed."),
-    Record("eq:mlsrk-vector-2d", "4", "For n = 2, m = 2: (Ψ^[0,0], ρΨ^[1,0], ρΨ^[0,1], ρ²/2 Ψ^[2,0], ρ²Ψ^[1,1], ρ²/2 Ψ^[0,2]) = M⁻¹ P₂((X_I − X)/ρ) Φ_ρ, as printed."),
-    Record("fig:1", "4", "Figure 1: the α-th shape functions for the window (1 − |X|)⁴ (not reproduced in the text)."),
+    Record(
+        "eq:15", "3.1", "Local fit u^h(x, x̄) ≅ Pᵀ((x − x̄)/ρ) A(x̄, ρ).",
+        implementation="meshfree_lab.mls.polynomial_basis",
+        test=f"{T}::test_basis_exponents_and_size",
+        notebook=NB, verdict="erratum",
+        paper_says="u^h(x, x̄) ≅ Σ_{i=0}^m P_i((x − x̄)/ρ) a_i(x̄, ρ) = Pᵀ A, with A = {a_1, …, a_m}ᵀ "
+                   "and P = {P_1, …, P_m}ᵀ, P_i ∈ C^m.",
+        correct="The fit itself is right, but the vectors have k = (n+m)!/(n! m!) entries, one per "
+                "monomial of degree ≤ m, not m (nor m + 1): u^h ≅ Σ_{β, |β| ≤ m} a_β ((x − x̄)/ρ)^β.",
+        evidence="The paper's own example for n = m = 2 lists six monomials (1, x, y, x², xy, y²), "
+                 "k = 6 ≠ m = 2; mls.basis_exponents reproduces that list and k = C(n+m, n) for "
+                 "n ≤ 3, m ≤ 4 (test_basis_exponents_and_size).",
+    ),
+    Record(
+        "eq:16", "3.1", "A(x̄, ρ) = M⁻¹(x̄) Σ P u(x_I) Φ_ρ(x̄ − x_I) w_I, M = Σ P Pᵀ Φ_ρ w_I.",
+        implementation="meshfree_lab.mls.moment_matrices",
+        test=f"{T}::test_printed_moment_matrix_is_rank_one",
+        notebook=NB, verdict="erratum",
+        paper_says="A(x̄, ρ) = M⁻¹(x̄) Σ_I^m P((x − x̄)/ρ) u(x_I) Φ_ρ(x̄ − x_I) w_I and "
+                   "M(x) = Σ_I^m P((x − x̄)/ρ) Pᵀ((x − x̄)/ρ) Φ_ρ(x̄ − x_I) w_I (the residual also "
+                   "evaluates P at x).",
+        correct="A(x̄) = M⁻¹(x̄) Σ_{I=1}^{NP} P((x_I − x̄)/ρ) u_I Φ_ρ(x_I − x̄) w_I, "
+                "M(x̄) = Σ_{I=1}^{NP} P((x_I − x̄)/ρ) Pᵀ((x_I − x̄)/ρ) Φ_ρ(x_I − x̄) w_I: P at the "
+                "node, the sum over all NP nodes (not to the degree m), M a function of the centre x̄.",
+        evidence="With P at the free x, M = P Pᵀ ΣΦ_I is rank one, hence singular for every k > 1 "
+                 "(rank 1 vs 6 on 30 random nodes, test_printed_moment_matrix_is_rank_one); the "
+                 "corrected M equals mls.moment_matrices to 1e-13. Solved from the corrected normal "
+                 "equations the fit reproduces polynomials to round-off (test_reproduces_polynomials_"
+                 "and_derivatives).",
+    ),
+    Record(
+        "claim:moment-matrix-invertible", "3.1",
+        "M is symmetric because Φ_ρ is, and positive definite, hence invertible.",
+        implementation="meshfree_lab.mls.moment_condition",
+        test=f"{T}::test_moment_matrix_semidefinite_and_unisolvence",
+        notebook=NB, verdict="erratum",
+        paper_says="The window Φ_ρ is symmetric, so M is symmetric, and one sees that it is positive "
+                   "definite, so M is invertible.",
+        correct="M = Vᵀ W V (V the Vandermonde matrix of the neighbours, W = diag(Φ_I w_I) ≥ 0) is "
+                "symmetric as a sum of rank-one terms and always positive SEMI-definite: "
+                "cᵀMc = Σ Φ_I w_I (Pᵀ(ξ_I)c)². It is definite iff no non-zero polynomial of degree "
+                "≤ m vanishes at all the nodes inside the support of x (P_m-unisolvent neighbours, "
+                "rank V = k); at least k neighbours are necessary but not sufficient.",
+        evidence="Counterexamples (2D): 9 nodes on a circle, m = 2: λ_min/λ_max = −3e-17, rank V = 5 "
+                 "of 6; 9 collinear nodes, m = 1: 9e-18, rank 2 of 3; 10 nodes on two lines, m = 2: "
+                 "1e-18, rank 5 of 6; the same circle with m = 1 is fine (9e-2). Off the circle by "
+                 "a relative ε, cond M grows as ε^−2.00 (fitted over ε = 1e-6…1e-1). Random sets "
+                 "(hypothesis): M is PSD and never definite when V is rank deficient. "
+                 "shape_functions refuses cond > 1e12 with the point and its condition number.",
+    ),
+    Record(
+        "eq:mls-shape-function", "3.1",
+        "Ψ_I(x) = Pᵀ(0) M⁻¹(x) P((x − x_I)/ρ) Φ_ρ(x − x_I) w_I.",
+        implementation="meshfree_lab.mls.shape_functions",
+        test=f"{T}::test_sympy_derivation_1d",
+        notebook=NB, verdict="holds-with-convention",
+        paper_says="Ψ_i(x) = Pᵀ(0) M⁻¹(x) P((x − x_I)/ρ) Φ_ρ(x − x_I) w_I (index i on the left, I on "
+                   "the right; M built with the shift (x − x̄) after moving x̄ → x).",
+        correct="Ψ_I(x) = Pᵀ(0) M⁻¹(x) P(ξ_I) Φ_ρ(x_I − x) w_I with ξ_I = ±(x_I − x)/ρ and M(x) "
+                "built with the SAME sign of the shift; either sign gives the same Ψ_I because "
+                "P(−ξ) = D P(ξ), D = diag((−1)^|β|), and Pᵀ(0) D = Pᵀ(0). The library uses x_I − x.",
+        evidence="A sympy derivation on 4 nodes (m = 2, window (1 − |X|)⁴, ρ = 6/5) gives "
+                 "Ψ(1/2) = (−2/21, 25/42, 25/42, −2/21); the library agrees to 6e-16 and its exact "
+                 "dΨ/dx, d²Ψ/dx² to 9e-16 and 2e-14 (test_sympy_derivation_1d); flipping the shift "
+                 "leaves Ψ^[0] unchanged to 1e-12 (test_shift_sign_of_fast_formula).",
+    ),
+    Record(
+        "eq:fast-mlsrk", "4",
+        "Ψ_I^[α](X) = (α!/ρ^|α|) e_αᵀ M⁻¹(X) P_m((X_I − X)/ρ) Φ_ρ(X_I − X), Φ_ρ(X) = ρ⁻ⁿ Φ(X/ρ).",
+        implementation="meshfree_lab.mls.shape_functions",
+        test=f"{T}::test_shift_sign_of_fast_formula",
+        notebook=NB, verdict="erratum",
+        paper_says="Ψ_I^[a](X) ≡ (α!/ρ^|α|) e_aᵀ M⁻¹(X) P_m((X_I − X)/ρ) Φ_ρ(dX_I − X).",
+        correct="Φ_ρ(X_I − X) (the \"d\" is a typo; a and α are the same multi-index). The sign is "
+                "right as printed: with the shift X_I − X the coefficient of ξ^α is "
+                "ρ^|α| ∂^α u(X)/α!, so Ψ^[α] gives +∂^α u; with section 3.1's shift X − X_I odd "
+                "derivatives come out with the factor (−1)^|α|. With one ρ_I per node, use one "
+                "reference scale s(X) in P and in α!/s^|α| (the library: s = mean ρ_I of the "
+                "neighbours) while each window keeps ρ_I; the result does not depend on s.",
+        evidence="On a quadratic the printed shift gives Σ Ψ^[α] u_I / ∂^α u = (1, 1, 1, 1, 1, 1) "
+                 "and the opposite shift (1, −1, −1, 1, 1, 1) to 1e-12; with random per-node ρ "
+                 "polynomials of degree ≤ 2 and their derivatives are reproduced to ≤ 6e-13 "
+                 "(hypothesis, m = 1, 2, 3, n = 1, 2); the library equals the sympy Ψ^[1], Ψ^[2] "
+                 "to 2e-16 and 5e-15.",
+    ),
+    Record(
+        "claim:fast-reproduces-polynomials", "4",
+        "Ψ^[α] reproduces every polynomial of order ≤ m and all its derivatives exactly; only a continuous window is needed.",
+        implementation="meshfree_lab.mls.shape_functions",
+        test=f"{T}::test_reproduces_polynomials_and_derivatives",
+        notebook=NB, verdict="holds",
+        evidence="Σ_I Ψ_I^[α] u(X_I) = ∂^α u(X) to ≤ 1e-10 × (scale/ρ^|α|) for random polynomials of "
+                 "degree ≤ m on jittered clouds, m = 1, 2, 3, n = 1, 2 (and 3D, m = 2), scalar and "
+                 "per-node ρ, with the C⁰ window (1 − |X|)⁴ (hypothesis, 30 examples). On sin·cos "
+                 "data the fast derivatives with that window converge at the rates m + 1 − |α| "
+                 "(test_convergence_fast_and_exact).",
+    ),
+    Record(
+        "claim:fast-approximates-derivative", "4",
+        "For α ≠ 0, Ψ_I^[α] corresponds to ∂^α Ψ_I^[0] / ∂X^α.",
+        implementation="meshfree_lab.mls.shape_functions",
+        test=f"{T}::test_convergence_fast_and_exact",
+        notebook=NB, verdict="holds-with-convention",
+        paper_says="α ≠ 0: Ψ_I^[α] \"corresponds to\" ∂^α Ψ_I^[0] / ∂X^α, so shape functions and "
+                   "derivatives are obtained at once.",
+        correct="Ψ^[α] approximates ∂^α Ψ^[0]; they are different functions. Both reproduce "
+                "∂^α of polynomials of degree ≤ m; on smooth data both err at O(h^(m+1−|α|)) and "
+                "their gap is of that same order (u = T_m + R: the gap is Σ(Ψ^[α] − ∂^αΨ) R(X_I)).",
+        evidence="Sympy, 4 nodes, m = 2: Ψ^[1] − dΨ/dx = (−0.79, 1.97, −1.97, 0.79) at x = 1/2. "
+                 "Jittered lattices h = 1/12…1/48, sin(2x+1)cos(3y−1/2), RMS errors: m = 2 rates "
+                 "value 3.05/3.05, first 2.00/2.07, second 1.22–1.48/1.08 (fast/exact), gap 2.0 and "
+                 "1.1; m = 3: value 3.98, first 3.1–3.6/3.0–3.4, second 1.99/1.95–2.10, gap 2.8–2.9 "
+                 "and 1.95–2.0. For m = 2 the fast second derivatives are 4–6× more accurate than "
+                 "the exact ones; for m = 3 the exact ones are 2–4× more accurate.",
+    ),
+    Record(
+        "claim:rk-equals-mls", "4",
+        "The reproducing-kernel (RKPM) construction, a correction function times the kernel, gives the MLS shape functions.",
+        implementation="meshfree_lab.mls.rk_shape_functions",
+        test=f"{T}::test_rk_equals_fast",
+        notebook=NB, verdict="holds",
+        evidence="C^[α](x; x_I − x) = P_mᵀ(ξ_I) b^[α](x) with M b^[α] = (α!/s^|α|) e_α solved by "
+                 "batched Cholesky equals shape_functions(method='fast') to ≤ 1e-15 relative for all "
+                 "α with |α| ≤ 2, per-node ρ, 1D and 2D (same sparsity pattern).",
+    ),
+    Record(
+        "eq:mlsrk-vector-2d", "4",
+        "For n = 2, m = 2: (Ψ^[0,0], ρΨ^[1,0], ρΨ^[0,1], ρ²/2 Ψ^[2,0], ρ²Ψ^[1,1], ρ²/2 Ψ^[0,2]) = M⁻¹ P₂((X_I − X)/ρ) Φ_ρ, as printed.",
+        implementation="meshfree_lab.mls.shape_functions",
+        test=f"{T}::test_printed_2d_vector_entries",
+        notebook=NB, verdict="erratum",
+        paper_says="Right-hand vector (1, (x_I − x)/ρ, (y_I − y)/ρ, (x_I − x)²/ρ, ρ/((x_I − x)(y_I − y)), "
+                   "ρ/(y_I − y)²).",
+        correct="(1, (x_I − x)/ρ, (y_I − y)/ρ, (x_I − x)²/ρ², (x_I − x)(y_I − y)/ρ², (y_I − y)²/ρ²) = "
+                "P₂((X_I − X)/ρ). The left-hand factors ρ^|α|/α! = 1, ρ, ρ, ρ²/2, ρ², ρ²/2 are "
+                "right (α! = 1 for (1,1), 2 for (2,0) and (0,2)).",
+        evidence="At a point of a jittered lattice (ρ = 0.31, window (1 − |X|)⁴) the corrected vector "
+                 "reproduces all six derivatives of a quadratic to 1e-14 and equals the library to "
+                 "2e-14; the printed vector misses by 3e3 … 2e6 in every row (M⁻¹ mixes the entries), "
+                 "and each of entries 4–6 alone breaks reproduction. As printed, entries 5–6 are not "
+                 "polynomials and are singular when a node shares a coordinate with X.",
+    ),
+    Record(
+        "fig:1", "4",
+        "Figure 1: the α-th shape functions for the window (1 − |X|)⁴ (not reproduced in the text).",
+        implementation="meshfree_lab.mls.shape_functions",
+        test=f"{T}::test_figure1_symmetries",
+        notebook=NB, verdict="holds-with-convention",
+        paper_says="Figure 1 shows the α-th shape functions for j = 4; the image is lost and the node "
+                   "set and ρ are not stated.",
+        correct="Reproduced (chapter 5, §5.5) for the central node of a square lattice, h = 0.1, "
+                "ρ = 3.2h, m = 2, window (1 − |X|)⁴: Ψ^[0,0], Ψ^[1,0], Ψ^[0,1], Ψ^[2,0], Ψ^[1,1], Ψ^[0,2].",
+        evidence="Each panel has the parity of ∂^α (Ψ^[1,0] odd in x, even in y; Ψ^[1,1] odd in "
+                 "both) to 1e-12, Ψ^[2,0] and Ψ^[0,2] are mirror images under x ↔ y, Ψ^[0,0] peaks "
+                 "at its node at 0.70 < 1 (no Kronecker-delta property), all vanish outside |X − X_I| < ρ.",
+    ),
 )
