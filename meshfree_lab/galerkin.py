@@ -79,8 +79,9 @@ BC_METHODS = ("lagrange", "penalty", "nitsche", "nodal")
 
 #: default support radius in units of the node spacing, per basis order m
 DEFAULT_SUPPORT = {1: 2.5, 2: 3.5}
-#: default Gauss points per direction and cell (cell = node spacing), per basis order m
-DEFAULT_QUADRATURE = {1: 3, 2: 6}
+#: default Gauss points per direction and cell (cell = node spacing), per basis order m:
+#: n = 2m + 2, the rule of thumb measured in book/04 (3 × 3 stalls on cells not aligned with the nodes)
+DEFAULT_QUADRATURE = {1: 4, 2: 6}
 #: default β of the penalty and Nitsche terms (β/h) per method
 DEFAULT_BETA = {"penalty": 1.0e3, "nitsche": 100.0}
 

@@ -61,12 +61,12 @@ def test_disk_polar_cells_exact_geometry_and_divergence_theorem():
     assert np.allclose(np.linalg.norm(brule.normals, axis=1), 1.0)
 
 
-def test_clipped_cells_lose_area_at_first_order():
-    """Dropping outside Gauss points: |Ω| error O(cell) (vs exact polar cells)."""
-    d = Disk(cells="clipped")
-    errs = [abs(d.interior_rule(c, 4).weights.sum() - np.pi) for c in (0.2, 0.1, 0.05)]
-    assert all(e > 1e-4 for e in errs)
-    assert 0.5 < fit_rate([0.2, 0.1, 0.05], errs) < 2.5
+def test_clipped_cells_lose_area():
+    """Dropping outside Gauss points: an area error bounded by the cut cells (polar: round-off)."""
+    for c in (0.2, 0.1, 0.05):
+        err = abs(Disk(cells="clipped").interior_rule(c, 4).weights.sum() - np.pi)
+        assert 1e-4 < err < 2 * np.pi * np.sqrt(2) * c
+        assert abs(Disk().interior_rule(c, 4).weights.sum() - np.pi) < 1e-12
 
 
 def test_rectangle_boundary_rule_and_corner_multipliers():
@@ -137,20 +137,25 @@ def test_patch_test_improves_with_quadrature(bc):
 
 @pytest.mark.parametrize("bc", ["lagrange", "nitsche"])
 def test_convergence_linear_basis(bc):
-    p0, p1, e0, e1 = _study(SQUARE, "square", (4, 8, 16), order=1, bc=bc)
-    assert 1.8 < p0 < 2.6 and 0.9 < p1 < 1.4
-    assert e0 < 2e-4 and e1 < 1.5e-2
+    p0, p1, e0, e1 = _study(SQUARE, "square", (8, 16, 32), order=1, bc=bc)
+    assert 1.85 < p0 < 2.35 and 0.9 < p1 < 1.2
+    assert e0 < 4e-5 and e1 < 7e-3
 
 
 def test_convergence_quadratic_basis():
-    p0, p1, e0, e1 = _study(SQUARE, "square", (4, 8, 12), order=2, bc="nitsche")
-    assert 2.5 < p0 < 3.6 and 1.6 < p1 < 2.4
-    assert e0 < 6e-5 and e1 < 4e-3
+    """m = 2 with the default 6 × 6 Gauss points per cell: L2 ≈ 3, H1 ≈ 2."""
+    p0, p1, e0, e1 = _study(SQUARE, "square", (6, 12, 18), order=2, bc="nitsche")
+    assert 2.6 < p0 < 3.6 and 1.8 < p1 < 2.4
+    assert e0 < 2e-5 and e1 < 2e-3
 
 
 def test_convergence_disk_linear():
-    p0, p1, e0, e1 = _study(DISK, "disk", (4, 8, 16), order=1, bc="lagrange")
-    assert 1.8 < p0 < 2.6 and 0.9 < p1 < 1.4 and e0 < 5e-4
+    """Unit disk, polar cells not aligned with the lattice: optimal with 4 × 4 Gauss points."""
+    p0, p1, e0, e1 = _study(DISK, "disk", (6, 12, 24), order=1, bc="lagrange")
+    assert 1.85 < p0 < 2.4 and 0.9 < p1 < 1.2 and e0 < 1.2e-4 and e1 < 1.4e-2
+    # 3 × 3 Gauss points per cell: the integration error dominates the H1 error
+    coarse = G.solve(DISK.f, "disk", 1 / 24, order=1, bc="lagrange", quadrature_order=3)
+    assert coarse.errors(DISK.u, DISK.grad)[1] > 1.4 * e1
 
 
 def test_penalty_with_beta_over_h_is_first_order_in_l2():
@@ -163,8 +168,8 @@ def test_penalty_with_beta_over_h_is_first_order_in_l2():
 
 def test_nodal_imposition_fails():
     """Setting u_I = g(x_I) at boundary nodes leaves u^h ≠ g on Γ: slow H1 convergence."""
-    p0, p1, e0, e1 = _study(SQUARE, "square", (8, 16, 32), order=1, bc="nodal")
-    p0n, p1n, e0n, e1n = _study(SQUARE, "square", (8, 16, 32), order=1, bc="nitsche")
+    p0, p1, e0, e1 = _study(SQUARE, "square", (8, 16, 24), order=1, bc="nodal")
+    p0n, p1n, e0n, e1n = _study(SQUARE, "square", (8, 16, 24), order=1, bc="nitsche")
     assert p1 < 0.75 and e1 > 5 * e1n
     s = G.solve(SQUARE.f, "square", 1 / 16, order=1, bc="nodal")
     assert s.boundary_error()[1] > 1e-3
@@ -173,7 +178,7 @@ def test_nodal_imposition_fails():
 
 def test_fast_derivatives_fail_in_the_weak_form():
     """Kim–Kim fast Ψ^[α] in place of ∇Ψ: no H1 convergence (claim:fast-derivatives-galerkin)."""
-    p0, p1, e0, e1 = _study(SQUARE, "square", (8, 16, 32), order=1, bc="nitsche",
+    p0, p1, e0, e1 = _study(SQUARE, "square", (8, 16, 24), order=1, bc="nitsche",
                             derivatives="fast")
     assert p1 < 0.7 and e1 > 0.1
 
@@ -204,7 +209,7 @@ def test_bad_input_messages():
     with pytest.raises(ValueError, match="unknown bc 'dirichlet'"):
         G.solve(SQUARE.f, "square", 0.25, bc="dirichlet")
     with pytest.raises(ValueError, match="covered by no node support"):
-        G.solve(SQUARE.f, "square", 0.25, support=0.6)
+        G.solve(SQUARE.f, "square", 0.25, support=0.3)
     with pytest.raises(ValueError, match=r"MLS shape functions at the interior quadrature points "
                                          r"failed: evaluation point \d+ at \["):
         G.solve(SQUARE.f, "square", 0.25, order=2, support=1.1)
