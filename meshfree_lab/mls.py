@@ -206,6 +206,14 @@ class _Context:
             mu[g] = self.segsum(weight * self.monomial(gamma))
         return np.ascontiguousarray(np.moveaxis(mu[self.sum_index], 2, 0))
 
+    def matrix(self, values):
+        """CSR operator (n_eval, n_nodes) with values[p] at (i_p, j_p); pairs are sorted by (i, j)."""
+        indptr = np.zeros(self.pairs.n_eval + 1, dtype=np.int64)
+        np.cumsum(self.counts, out=indptr[1:])
+        out = sp.csr_matrix((values, self.pairs.j, indptr), shape=(self.pairs.n_eval, self.pairs.n_nodes))
+        out.has_sorted_indices = True
+        return out
+
     def pair_dot(self, coef, vec):
         """Per pair p: coef[i_p] · vec[:, p] for coef (n_eval, k) and vec (k, P)."""
         coef_t = np.ascontiguousarray(np.asarray(coef).T)
@@ -273,9 +281,10 @@ def _prepare(x_eval, nodes, rho, order, window, *, check_counts=True, node_weigh
     if len(pairs) and np.all(counts > 0):
         starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     rho_pair = rho[pairs.j]
-    if np.all(rho == rho[0]) if rho.size else True:
-        scale = np.full(len(x_eval), rho[0] if rho.size else 1.0)
-        xi = pairs.dx / scale[0]
+    if rho.size == 0 or np.all(rho == rho[0]):
+        s0 = float(rho[0]) if rho.size else 1.0
+        scale = np.full(len(x_eval), s0)
+        xi = pairs.dx / s0
     else:
         sum_rho = np.bincount(pairs.i, weights=rho_pair, minlength=len(x_eval))
         scale = np.where(counts > 0, sum_rho / np.maximum(counts, 1), 1.0)
@@ -523,7 +532,7 @@ def shape_functions(
             c = _basis_index(ctx.exps, a)
             fac = _alpha_factorial(a) / ctx.scale ** sum(a)  # (n_eval,)
             coef = minv[:, c, :] * fac[:, None]  # row e_αᵀ M⁻¹ (M symmetric)
-            out[a] = pairs.matrix(ctx.pair_dot(coef, q))
+            out[a] = ctx.matrix(ctx.pair_dot(coef, q))
     else:
         out = _exact(ctx, alphas, minv, q)
     if return_info:
@@ -577,7 +586,7 @@ def _exact(ctx, alphas, minv, q):
     out = {}
     if not need1:
         for a in alphas:
-            out[a] = pairs.matrix(ctx.pair_dot(c0, q))
+            out[a] = ctx.matrix(ctx.pair_dot(c0, q))
         return out
     grad, hess = _window_derivatives(ctx, need2)
     # ∂_k p(0): e_{β=ε_k}/s, absent when m = 0; ∂_kl p(0): β!/s² at β = ε_k + ε_l
@@ -638,7 +647,7 @@ def _exact(ctx, alphas, minv, q):
                 + ctx.pair_dot(cq1[b], r_vec[a])
                 + ctx.pair_dot(c0, t_vec)
             )
-        out[alpha] = pairs.matrix(vals)
+        out[alpha] = ctx.matrix(vals)
     return out
 
 
@@ -658,8 +667,6 @@ def rk_shape_functions(
 
     Parameters and return value as ``shape_functions`` (the fast derivatives).
     """
-    import scipy.linalg as sla  # noqa: F401  (only numpy is used below; kept explicit)
-
     ctx = _prepare(x_eval, nodes, rho, order, window)
     alphas = _check_derivatives(derivatives, ctx.dim, ctx.order, "fast")
     pairs = ctx.pairs
@@ -677,7 +684,7 @@ def rk_shape_functions(
     out = {}
     for col, a in enumerate(alphas):
         corr = ctx.pair_dot(b[:, :, col], ctx.basis)  # C^[α](x; x_I − x)
-        out[a] = pairs.matrix(corr * ctx.phi)
+        out[a] = ctx.matrix(corr * ctx.phi)
     return out
 
 

@@ -426,3 +426,16 @@ def test_printed_moment_matrix_is_rank_one():
     assert np.linalg.matrix_rank(m_right) == 6
     lib, _ = mls.moment_matrices(xbar[None], nodes, 1.5, 2)
     assert np.allclose(lib[0], m_right, rtol=1e-13, atol=1e-15)
+
+
+def test_exact_at_nodes_with_smooth_window_is_continuous():
+    """At r = 0 a C¹ window has ∇Φ = 0 and Hessian f''(0)·I: the exact operators are continuous there."""
+    nodes, _, h, rng = _cloud(2, 13, 10)
+    at = nodes[(np.abs(nodes - 0.5) < 0.2).all(axis=1)][:6]
+    w = WendlandC2(2)
+    on = mls.shape_functions(at, nodes, 3 * h, 2, w, method="exact")
+    off = mls.shape_functions(at + 1e-7, nodes, 3 * h, 2, w, method="exact")
+    for a in on:
+        assert abs(on[a] - off[a]).max() < 1e-4 * abs(on[a]).max(), a
+    u = nodes[:, 0] ** 2 + nodes[:, 1]
+    assert np.abs(on[(2, 0)] @ u - 2).max() < 1e-9 and np.abs(on[(0, 1)] @ u - 1).max() < 1e-11
