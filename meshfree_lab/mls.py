@@ -21,13 +21,13 @@ Notation and conventions (kept everywhere in the workbook)
 * Monomials are unnormalised, P_β(ξ) = ξ^β, in the graded order of
   ``basis_exponents`` (2D, m = 2: 1, ξ, η, ξ², ξη, η²).
 
-The moment matrix (section 3.1 and 4, with w_I = 1)
+The moment matrix (section 3.1 and 4; weights w_I = 1 unless ``node_weights`` is given)
 
-    M(x) = Σ_I P_m(ξ_I) P_mᵀ(ξ_I) Φ_{ρ_I}(x_I − x)                      (k × k, k = (n+m)!/(n! m!))
+    M(x) = Σ_I P_m(ξ_I) P_mᵀ(ξ_I) Φ_{ρ_I}(x_I − x) w_I                   (k × k, k = (n+m)!/(n! m!))
 
 The MLS shape function (α = 0, section 3.1) and Kim & Kim's fast derivatives (section 4)
 
-    Ψ_I^[α](x) = (α! / s^|α|) e_αᵀ M⁻¹(x) P_m(ξ_I) Φ_{ρ_I}(x_I − x).
+    Ψ_I^[α](x) = (α! / s^|α|) e_αᵀ M⁻¹(x) P_m(ξ_I) Φ_{ρ_I}(x_I − x) w_I.
 
 With the shift (x_I − x) — as printed in section 4 — the coefficient of the monomial
 ξ^α of the local Taylor fit is s^|α| ∂^α u(x)/α!, so Ψ^[α] reproduces ∂^α u exactly for
@@ -41,6 +41,21 @@ It needs a window differentiable at the evaluation point: the Kim–Kim window
 (1 − |X|)^j has slope −j at the origin, so its exact derivatives do not exist where
 x coincides with a node; ``shape_functions`` then raises ``ValueError`` (the fast
 method is meant for that case).  Exact derivatives are provided up to second order.
+
+Checks and cost
+---------------
+Every evaluation point needs at least k neighbours, and its neighbours must be
+P_m-unisolvent (no non-zero polynomial of degree ≤ m vanishes at all of them): M is
+always symmetric positive semi-definite, and definite exactly then (the paper's
+"positive definite, hence invertible" is an erratum; see ``book/05``).  Points that
+fail raise ``ValueError`` naming the point; an ill-conditioned M (κ_F = ‖M‖_F‖M⁻¹‖_F
+above ``COND_MAX`` = 1e12, an upper bound of cond₂) too.  The work is batched: one
+neighbour search, the C(n+2m, n) distinct moments Σ_I ξ_I^γ Φ_I by segment sums over
+the pairs (sorted by evaluation point), M_ab = μ_{β_a+β_b}, one batched inverse, and
+per pair one dot product of a row of M⁻¹ with P_m(ξ_I) per α.  In 2D with m = 2 and
+about 18 neighbours, value, gradient and Laplacian operators for 10⁵ points take
+about 0.8 s on an unloaded 2-core machine (40 % of it the neighbour search);
+``method="exact"`` costs about 5× more (the derivatives of M need the moments of ∇Φ and ∇∇Φ).
 """
 
 from __future__ import annotations
@@ -87,7 +102,8 @@ def _check_dim(dim):
 
 def _check_order(order):
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
-        raise ValueError(f"order must be a non-negative integer polynomial degree m (got {order!r})")
+        raise ValueError(
+            f"order must be a non-negative integer polynomial degree m (got {order!r})")
     if order > 6:
         raise ValueError(f"order={order} is not supported (use m <= 6; the paper uses m = 2)")
     return int(order)
@@ -207,10 +223,11 @@ class _Context:
         return np.ascontiguousarray(np.moveaxis(mu[self.sum_index], 2, 0))
 
     def matrix(self, values):
-        """CSR operator (n_eval, n_nodes) with values[p] at (i_p, j_p); pairs are sorted by (i, j)."""
+        """CSR operator (n_eval, n_nodes) with values[p] at (i_p, j_p) (pairs sorted by i, j)."""
         indptr = np.zeros(self.pairs.n_eval + 1, dtype=np.int64)
         np.cumsum(self.counts, out=indptr[1:])
-        out = sp.csr_matrix((values, self.pairs.j, indptr), shape=(self.pairs.n_eval, self.pairs.n_nodes))
+        shape = (self.pairs.n_eval, self.pairs.n_nodes)
+        out = sp.csr_matrix((values, self.pairs.j, indptr), shape=shape)
         out.has_sorted_indices = True
         return out
 
@@ -428,9 +445,11 @@ def _check_derivatives(derivatives, dim, order, method):
         try:
             a = tuple(int(v) for v in a)
         except TypeError:
-            raise ValueError(f"each derivative must be a multi-index tuple such as (1, 0); got {a!r}") from None
+            raise ValueError(
+                f"each derivative must be a multi-index tuple such as (1, 0); got {a!r}") from None
         if len(a) != dim:
-            raise ValueError(f"derivative multi-index {a} has length {len(a)}; it must have length dim = {dim}")
+            raise ValueError(
+                f"derivative multi-index {a} has length {len(a)}; it must have length dim = {dim}")
         if any(v < 0 for v in a):
             raise ValueError(f"derivative multi-index {a} has a negative entry")
         if method == "fast" and sum(a) > order:
@@ -439,7 +458,8 @@ def _check_derivatives(derivatives, dim, order, method):
                 f"|α| <= m (raise order)"
             )
         if method == "exact" and sum(a) > 2:
-            raise ValueError(f"derivative {a}: method='exact' provides derivatives up to second order")
+            raise ValueError(
+                f"derivative {a}: method='exact' provides derivatives up to second order")
         out.append(a)
     if not out:
         raise ValueError("derivatives is empty: ask for at least one multi-index, e.g. ((0, 0),)")
@@ -550,10 +570,11 @@ def _window_derivatives(ctx, need_second):
         if slope0 != 0.0:
             p = int(np.flatnonzero(at_node)[0])
             raise ValueError(
-                f"method='exact' needs a window differentiable at the origin, but {w!r} has profile "
-                f"slope f'(0) = {slope0:g} at r = 0 (a kink) and evaluation point {int(pairs.i[p])} coincides with node "
-                f"{int(pairs.j[p])}: use method='fast' (Kim & Kim derivatives need only a continuous "
-                f"window) or a C¹+ window such as QuarticSpline, WendlandC2 or CubicSpline"
+                f"method='exact' needs a window differentiable at the origin, but {w!r} has "
+                f"profile slope f'(0) = {slope0:g} at r = 0 (a kink) and evaluation point "
+                f"{int(pairs.i[p])} coincides with node {int(pairs.j[p])}: use method='fast' "
+                f"(Kim & Kim derivatives need only a continuous window) or a C¹+ window such as "
+                f"QuarticSpline, WendlandC2 or CubicSpline"
             )
     d = -pairs.dx  # x - x_I
     dr = w.dr(r, rho)
@@ -654,7 +675,7 @@ def _exact(ctx, alphas, minv, q):
 def rk_shape_functions(
     x_eval, nodes, rho, order=2, window=None, derivatives=DEFAULT_DERIVATIVES, *, cond_max=COND_MAX
 ):
-    """Reproducing-kernel construction of the same Ψ^[α] (Liu et al.; Kim & Kim's synchronised form).
+    """Reproducing-kernel construction of the same Ψ^[α] (Liu et al.; Kim & Kim, section 4).
 
     The kernel is corrected, Ψ_I^[α](x) = C^[α](x; x_I − x) Φ_{ρ_I}(x_I − x) with the
     correction function C^[α] = P_mᵀ(ξ_I) b^[α](x), and b^[α] fixed by the discrete
