@@ -1,0 +1,736 @@
+"""Editions of the book: ``python -m meshfree_lab.edition <command>``.
+
+The chapters in ``book/`` are stored without outputs, so a reader who does not run
+them sees no figures.  This module builds editions of the book from those sources.
+
+``html``
+    The reader's edition: every ``book/*.ipynb`` executed (kernel working directory
+    ``book/``, so relative paths behave as in JupyterLab), exported with nbconvert's
+    ``lab`` template into ``build/html/``, with
+
+    * ``index.html`` — the table of contents, chapters in file-name order, titled by
+      each notebook's first heading;
+    * previous / contents / next links on every page, and links between chapters
+      (``xx.ipynb`` → ``xx.html``);
+    * on the overview page an anchor per registry record
+      (``00_overview.html#record-eq-8-prime`` for ``eq:8'``, see :func:`record_anchor`),
+      and on every chapter page links to the records it teaches;
+    * MathJax 2 copied from the ``jupyter-server-mathjax`` package into
+      ``build/html/mathjax/``, so equations are typeset offline (no CDN, no
+      require.js, no mermaid loader: the pages request nothing outside the edition);
+    * ``edition.json`` — a manifest (chapters, titles, figure counts, registry anchors,
+      source hashes) that the browser tests read.
+
+    Chapters are executed concurrently (``--jobs``, default 2) by nbclient, the engine
+    behind nbconvert's ``ExecutePreprocessor``.  A chapter that raises fails the build:
+    the exit status is 1 and the message names the chapter, the cell and the error.
+
+Adding a command
+    Each command is a pair ``_add_<name>(subparsers)`` / ``_run_<name>(args)`` registered
+    in ``COMMANDS``.  The shared pieces are :func:`chapters` (discovery and titles),
+    :func:`execute` (parallel execution with chapter/cell error reports) and
+    :func:`html_exporter` (which takes extra nbconvert preprocessors, e.g. a
+    ``TagRemovePreprocessor`` for an edition without solution cells).
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import copy
+import hashlib
+import html
+import json
+import os
+import re
+import shutil
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+__all__ = [
+    "Chapter",
+    "ChapterError",
+    "BuildError",
+    "chapters",
+    "chapter_title",
+    "record_anchor",
+    "execute",
+    "html_exporter",
+    "build_html",
+    "main",
+    "ROOT",
+    "BOOK",
+    "OVERVIEW",
+]
+
+ROOT = Path(__file__).resolve().parents[1]
+BOOK = ROOT / "book"
+OVERVIEW = "00_overview.ipynb"
+MANIFEST = "edition.json"
+MATHJAX_DIR = "mathjax"
+MATHJAX_CONFIG = "TeX-AMS-MML_HTMLorMML-full,Safe"
+IMAGE_MIMES = ("image/png", "image/jpeg", "image/gif")
+
+_HEADING = re.compile(r"^\s{0,3}(#{1,6})\s+(.+?)\s*#*\s*$", re.MULTILINE)
+
+
+# --------------------------------------------------------------------------- chapters
+@dataclass(frozen=True)
+class Chapter:
+    """One chapter of the book.
+
+    Attributes
+    ----------
+    path : Path
+        The notebook, ``book/NN_name.ipynb``.
+    title : str
+        Text of the notebook's first markdown heading (the file stem if it has none).
+    """
+
+    path: Path
+    title: str
+
+    @property
+    def notebook(self):
+        """File name, e.g. ``"01_delta_and_kernels.ipynb"``."""
+        return self.path.name
+
+    @property
+    def html(self):
+        """File name of the page in the HTML edition, e.g. ``"01_delta_and_kernels.html"``."""
+        return self.path.stem + ".html"
+
+
+def chapter_title(nb, default=""):
+    """The text of the first markdown heading of a notebook.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode or dict
+        A notebook (version 4).
+    default : str
+        Returned when no markdown cell has a heading.
+
+    Returns
+    -------
+    str
+        The heading without ``#`` marks, emphasis or code back-ticks (math is kept).
+    """
+    for cell in nb["cells"]:
+        if cell["cell_type"] != "markdown":
+            continue
+        source = cell["source"] if isinstance(cell["source"], str) else "".join(cell["source"])
+        m = _HEADING.search(source)
+        if m:
+            text = re.sub(r"(\*\*|__|\*|`)", "", m.group(2)).strip()
+            if text:
+                return text
+    return default
+
+
+def chapters(book=BOOK, only=None):
+    """Every chapter of the book, in file-name order.
+
+    Parameters
+    ----------
+    book : path-like
+        Directory holding the ``*.ipynb`` chapters.
+    only : sequence of str, optional
+        Keep only chapters whose file name starts with one of these (``"01"``,
+        ``"01_delta_and_kernels"``, ``"01_delta_and_kernels.ipynb"``).
+
+    Returns
+    -------
+    list of Chapter
+    """
+    import nbformat
+
+    book = Path(book)
+    if not book.is_dir():
+        raise ValueError(f"book={str(book)!r} is not a directory; pass the folder of the chapters")
+    paths = sorted(book.glob("*.ipynb"))
+    if only:
+        unknown = [o for o in only if not any(p.name.startswith(o) for p in paths)]
+        if unknown:
+            raise ValueError(f"only={unknown}: no chapter in {book} starts with that; "
+                             f"chapters are {[p.name for p in paths]}")
+        paths = [p for p in paths if any(p.name.startswith(o) for o in only)]
+    out = []
+    for path in paths:
+        nb = nbformat.read(path, as_version=4)
+        out.append(Chapter(path=path, title=chapter_title(nb, default=path.stem)))
+    return out
+
+
+def record_anchor(record_id):
+    """HTML id of a registry record on the overview page.
+
+    ``"eq:1"`` → ``"record-eq-1"``, ``"eq:8'"`` → ``"record-eq-8-prime"``,
+    ``"claim:variable-h"`` → ``"record-claim-variable-h"``.
+    """
+    slug = str(record_id).replace("'", "-prime")
+    slug = re.sub(r"[^A-Za-z0-9_-]+", "-", slug).strip("-")
+    return f"record-{slug}"
+
+
+# --------------------------------------------------------------------------- execution
+class ChapterError(Exception):
+    """A chapter raised (or timed out) while it was executed."""
+
+    def __init__(self, notebook, cell_index, execution_count, ename, evalue, source="", line=""):
+        self.notebook = notebook
+        self.cell_index = cell_index
+        self.execution_count = execution_count
+        self.ename = ename
+        self.evalue = evalue
+        self.source = source
+        self.line = line
+        where = f"cell {cell_index}" if cell_index is not None else "kernel start-up"
+        if execution_count is not None:
+            where += f" (In [{execution_count}])"
+        first = source.strip().splitlines()[0] if source.strip() else ""
+        msg = f"{notebook}: {where} raised {ename}: {evalue}"
+        if first:
+            msg += f"\n    cell starts: {first}"
+        if line:
+            msg += f"\n    failing line: {line}"
+        super().__init__(msg)
+
+
+class BuildError(Exception):
+    """One or more chapters failed; ``errors`` holds a ``ChapterError`` per chapter."""
+
+    def __init__(self, errors):
+        self.errors = list(errors)
+        super().__init__("\n".join(str(e) for e in self.errors))
+
+
+@dataclass
+class Executed:
+    """An executed chapter: the notebook with outputs and the wall time it took."""
+
+    chapter: Chapter
+    nb: object
+    seconds: float
+    error: ChapterError | None = None
+
+
+def _kernel_env():
+    # two kernels share two cores: BLAS threads only oversubscribe them (README)
+    env = dict(os.environ)
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")
+    env.setdefault("OMP_NUM_THREADS", "1")
+    env.setdefault("MKL_NUM_THREADS", "1")
+    return env
+
+
+async def _execute_one(chapter, timeout, cwd):
+    import nbformat
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+
+    nb = nbformat.read(chapter.path, as_version=4)
+    current = {"index": None}
+
+    def on_cell_execute(cell, cell_index, **kw):
+        current["index"] = cell_index
+
+    client = NotebookClient(
+        nb,
+        timeout=timeout,
+        allow_errors=False,
+        resources={"metadata": {"path": str(cwd)}},
+        on_cell_execute=on_cell_execute,
+    )
+    t0 = time.perf_counter()
+    error = None
+    try:
+        await client.async_execute(env=_kernel_env())
+    except CellExecutionError as exc:
+        error = _error_from_cells(chapter, nb, current["index"], exc)
+    except (CellTimeoutError, DeadKernelError, TimeoutError, RuntimeError) as exc:
+        i = current["index"]
+        cell = nb.cells[i] if i is not None else {}
+        error = ChapterError(chapter.notebook, i, cell.get("execution_count"), type(exc).__name__,
+                             str(exc).strip().splitlines()[0] if str(exc).strip() else "",
+                             cell.get("source", ""))
+    return Executed(chapter, nb, time.perf_counter() - t0, error)
+
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+
+
+def _failing_line(traceback):
+    # IPython marks the line that raised with an arrow ("---> 12 assert ...")
+    lines = [_ANSI.sub("", ln) for frame in traceback for ln in frame.splitlines()]
+    marked = [ln for ln in lines if re.match(r"^\s*-*>\s*\d+", ln)]
+    return re.sub(r"^\s*-*>\s*\d+\s?", "", marked[-1]).strip() if marked else ""
+
+
+def _error_from_cells(chapter, nb, index, exc):
+    for i, cell in enumerate(nb.cells):
+        for out in cell.get("outputs", []):
+            if out.get("output_type") == "error":
+                return ChapterError(chapter.notebook, i, cell.get("execution_count"),
+                                    out.get("ename", "Error"), out.get("evalue", ""), cell.source,
+                                    _failing_line(out.get("traceback", [])))
+    cell = nb.cells[index] if index is not None else {}
+    return ChapterError(chapter.notebook, index, cell.get("execution_count"),
+                        getattr(exc, "ename", "Error"), getattr(exc, "evalue", str(exc)),
+                        cell.get("source", ""))
+
+
+def execute(chapter_list, jobs=2, timeout=300, cwd=None):
+    """Execute chapters, ``jobs`` kernels at a time.
+
+    Parameters
+    ----------
+    chapter_list : list of Chapter
+    jobs : int
+        Number of kernels running at once (>= 1).
+    timeout : float
+        Seconds allowed per cell.
+    cwd : path-like, optional
+        Working directory of the kernels (default: each chapter's folder, i.e. ``book/``).
+
+    Returns
+    -------
+    list of Executed
+        In the order of ``chapter_list``.
+
+    Raises
+    ------
+    BuildError
+        When any chapter raised; every failing chapter is listed with its cell.
+    """
+    if int(jobs) < 1:
+        raise ValueError(f"jobs={jobs!r}: need at least one kernel; pass jobs=1 or more")
+    if not timeout or timeout <= 0:
+        raise ValueError(f"timeout={timeout!r}: pass a positive number of seconds per cell")
+
+    async def run_all():
+        sem = asyncio.Semaphore(int(jobs))
+
+        async def one(ch):
+            async with sem:
+                return await _execute_one(ch, timeout, cwd or ch.path.parent)
+
+        return await asyncio.gather(*(one(ch) for ch in chapter_list))
+
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:  # the usual case: no event loop in this thread
+        results = asyncio.run(run_all())
+    else:  # called from a running loop (JupyterLab, playwright's sync API): use a thread
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(1) as pool:
+            results = pool.submit(asyncio.run, run_all()).result()
+    errors = [r.error for r in results if r.error is not None]
+    if errors:
+        raise BuildError(errors)
+    return results
+
+
+def count_figures(nb):
+    """Number of raster images (``image/png|jpeg|gif`` outputs) in an executed notebook."""
+    return sum(
+        1
+        for cell in nb.cells if cell.cell_type == "code"
+        for out in cell.get("outputs", [])
+        if out.get("output_type") in ("display_data", "execute_result")
+        and any(m in out.get("data", {}) for m in IMAGE_MIMES)
+    )
+
+
+# --------------------------------------------------------------------------- HTML
+_TEMPLATE = r"""
+{%- extends 'index.html.j2' -%}
+
+{#- the edition is read offline: nothing is loaded from outside it -#}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
+{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+
+{%- block html_head_js_mathjax -%}
+{{ resources.edition.mathjax }}
+{%- endblock html_head_js_mathjax -%}
+
+{% block extra_css %}
+<link rel="icon" href="data:,">
+<style type="text/css">{{ resources.edition.css }}</style>
+{% endblock extra_css %}
+
+{%- block body_header -%}
+{{ super() }}
+{{ resources.edition.nav_top }}
+{%- endblock body_header -%}
+
+{% block body_footer %}
+{{ resources.edition.footer }}
+{{ super() }}
+{% endblock body_footer %}
+"""
+
+_CSS = """
+nav.edition-nav { display: flex; justify-content: space-between; gap: 1em; align-items: baseline;
+  font-family: var(--jp-ui-font-family, sans-serif); font-size: 0.95em; padding: 0.6em 0;
+  margin: 0 0 1em 0; border-bottom: 1px solid #ccc; }
+nav.edition-nav.bottom { border-bottom: none; border-top: 1px solid #ccc; margin: 2em 0 0 0; }
+nav.edition-nav a { text-decoration: none; }
+nav.edition-nav .prev, nav.edition-nav .next { flex: 1 1 0; }
+nav.edition-nav .next { text-align: right; }
+nav.edition-nav .contents { flex: 0 0 auto; font-weight: bold; }
+section.edition-records { font-family: var(--jp-ui-font-family, sans-serif); margin-top: 2em;
+  padding: 0.5em 1em; border-left: 3px solid #1976d2; background: #f5f8fc; }
+section.edition-records li { display: inline; margin-right: 0.8em; }
+section.edition-records ul { padding-left: 0; }
+tr.edition-record:target { background: #fff3c4; }
+"""
+
+_MATHJAX = r"""<script type="text/javascript">
+window.MathJax = {
+  tex2jax: {inlineMath: [['$', '$'], ['\\(', '\\)']], displayMath: [['$$', '$$'], ['\\[', '\\]']],
+            processEscapes: true, processEnvironments: true},
+  TeX: {equationNumbers: {autoNumber: "AMS", useLabelIds: true}},
+  // only the STIX web fonts are bundled; MathJax's probe font points at about:blank, which
+  // Chromium refuses with a console error, so it is pointed at a local() name instead
+  "HTML-CSS": {availableFonts: [], preferredFont: null, webFont: "STIX-Web", imageFont: null,
+               styles: {"@font-face": {"font-family": "MathJax_Blank", src: "local('MathJax_Blank')"}}},
+  displayAlign: "center",
+  messageStyle: "none",
+  // <html data-mathjax="typeset"> once the first typesetting pass is over (for tools and tests)
+  AuthorInit: function () {
+    MathJax.Hub.Register.StartupHook("End", function () {
+      MathJax.Hub.Queue(function () { document.documentElement.dataset.mathjax = "typeset"; });
+    });
+  }
+};
+</script>
+<script type="text/javascript" src="{url}"></script>"""
+
+
+def mathjax_source():
+    """Folder of the MathJax 2 files shipped by the ``jupyter-server-mathjax`` package."""
+    try:
+        import jupyter_server_mathjax
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "the HTML edition bundles MathJax from the jupyter-server-mathjax package; "
+            "install it (pip install jupyter-server-mathjax)"
+        ) from exc
+    src = Path(jupyter_server_mathjax.__file__).parent / "static"
+    if not (src / "MathJax.js").is_file():
+        raise FileNotFoundError(f"no MathJax.js in {src}; reinstall jupyter-server-mathjax")
+    return src
+
+
+def html_exporter(preprocessors=()):
+    """nbconvert's ``HTMLExporter`` with the ``lab`` template and the edition's page frame.
+
+    Parameters
+    ----------
+    preprocessors : sequence of nbconvert preprocessors
+        Applied to each notebook before export (e.g. a ``TagRemovePreprocessor``).
+    """
+    from nbconvert import HTMLExporter
+
+    exporter = HTMLExporter(template_name="lab")
+    exporter.raw_template = _TEMPLATE
+    for p in preprocessors:
+        exporter.register_preprocessor(p, enabled=True)
+    return exporter
+
+
+def _link(ch, rel):
+    if ch is None:
+        return f'<span class="{rel}"></span>'
+    title = html.escape(ch.title)
+    label = f"← {title}" if rel == "prev" else f"{title} →"
+    return f'<a class="{rel}" rel="{rel}" href="{ch.html}">{label}</a>'
+
+
+def _nav(prev, nxt, where):
+    return (f'<nav class="edition-nav {where}" id="edition-nav-{where}">'
+            f'{_link(prev, "prev")}'
+            f'<a class="contents" rel="contents" href="index.html">Contents</a>'
+            f'{_link(nxt, "next")}</nav>')
+
+
+def _records_footer(chapter, records, overview_html):
+    mine = [r for r in records if r.notebook == chapter.notebook]
+    if not mine:
+        return ""
+    items = "".join(
+        f'<li><a href="{overview_html}#{record_anchor(r.id)}"><code>{html.escape(r.id)}</code></a>'
+        f" ({html.escape(r.verdict)})</li>"
+        for r in mine
+    )
+    return (f'<section class="edition-records" id="edition-records"><p><strong>Registry records '
+            f"taught in this chapter</strong></p><ul>{items}</ul></section>")
+
+
+_HREF_IPYNB = re.compile(r'<a(\s[^>]*?)?\shref="([^"/:#?]+)\.ipynb(#[^"]*)?"([^>]*)>(.*?)</a>', re.DOTALL)
+
+
+def rewrite_links(page, built):
+    """Point links to chapters (``xx.ipynb``) at their pages (``xx.html``).
+
+    Parameters
+    ----------
+    page : str
+        HTML of one page.
+    built : set of str
+        Notebook file names that have a page in this edition.  A link to a chapter that
+        is not in the book yet becomes plain text marked ``edition-missing``.
+    """
+
+    def sub(m):
+        pre, stem, frag, post, text = m.group(1) or "", m.group(2), m.group(3) or "", m.group(4), m.group(5)
+        name = html.unescape(stem) + ".ipynb"
+        if name in built:
+            return f'<a{pre} href="{stem}.html{frag}"{post}>{text}</a>'
+        return f'<span class="edition-missing" title="{html.escape(name)} is not written yet">{text}</span>'
+
+    return _HREF_IPYNB.sub(sub, page)
+
+
+_ROW = re.compile(r"<tr>(\s*<td[^>]*>\s*<code>(.*?)</code>)", re.DOTALL)
+
+
+def anchor_records(page, records):
+    """Give every registry row of the overview's table an ``id`` (:func:`record_anchor`).
+
+    Rows are ``<tr>`` whose first cell is the record id in code.  Records that have no
+    row are appended in a section of their own, so every record has an anchor.
+
+    Returns
+    -------
+    page : str
+        The HTML with anchors.
+    missing : list of str
+        Ids that had no row in the page's table (and were appended).
+    """
+    ids = {r.id for r in records}
+    seen = set()
+
+    def sub(m):
+        rid = html.unescape(m.group(2)).strip()
+        if rid in ids and rid not in seen:
+            seen.add(rid)
+            return f'<tr class="edition-record" id="{record_anchor(rid)}">{m.group(1)}'
+        return m.group(0)
+
+    page = _ROW.sub(sub, page)
+    missing = [r for r in records if r.id not in seen]
+    if missing:
+        rows = "".join(
+            f'<tr class="edition-record" id="{record_anchor(r.id)}"><td><code>{html.escape(r.id)}</code>'
+            f"</td><td>{html.escape(r.section)}</td><td>{html.escape(r.statement)}</td>"
+            f"<td><strong>{html.escape(r.verdict)}</strong></td></tr>"
+            for r in missing
+        )
+        section = (f'<section class="edition-records" id="edition-registry-appendix"><h2>Registry records'
+                   f"</h2><table><thead><tr><th>id</th><th>§</th><th>statement</th><th>verdict</th></tr>"
+                   f"</thead><tbody>{rows}</tbody></table></section>")
+        page = page.replace("</main>", section + "</main>", 1)
+    return page, [r.id for r in missing]
+
+
+def _index_page(chapter_list, records, mathjax):
+    items = []
+    for ch in chapter_list:
+        n = sum(1 for r in records if r.notebook == ch.notebook)
+        extra = f' <span class="records">({n} registry records)</span>' if n else ""
+        items.append(f'<li><a href="{ch.html}">{html.escape(ch.title)}</a>{extra}</li>')
+    first = chapter_list[0].html if chapter_list else "index.html"
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8" />
+<meta name="viewport" content="width=device-width, initial-scale=1.0">
+<title>meshfree-lab: contents</title>
+<link rel="icon" href="data:,">
+<style type="text/css">
+body {{ font-family: system-ui, sans-serif; max-width: 50em; margin: 2em auto; padding: 0 1em;
+       line-height: 1.5; color: #212121; }}
+ol.edition-toc li {{ margin: 0.4em 0; font-size: 1.1em; }}
+.records {{ color: #666; font-size: 0.85em; }}
+</style>
+{mathjax}
+</head>
+<body>
+<main>
+<h1>meshfree-lab</h1>
+<p>A tested, executable workbook that teaches meshfree methods and verifies, equation by equation,
+the survey by J. H. Lee (2005). This edition shows every chapter executed, with its figures and the
+results of its verification cells. Start with the <a href="{first}">overview</a>, which also holds
+the paper registry.</p>
+<h2>Contents</h2>
+<ol class="edition-toc" start="0">
+{chr(10).join(items)}
+</ol>
+</main>
+</body>
+</html>
+"""
+
+
+def _sha256(path):
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _prepare_out(out):
+    out = Path(out)
+    if out.exists():
+        if (out / MANIFEST).is_file():
+            shutil.rmtree(out)
+        elif any(out.iterdir()):
+            raise ValueError(f"out={str(out)!r} exists and is not an edition built here; "
+                             "pass an empty or new folder")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def build_html(book=BOOK, out=ROOT / "build" / "html", jobs=2, timeout=300, only=None, log=print):
+    """Build the HTML edition (see the module docstring).
+
+    Parameters
+    ----------
+    book : path-like
+        Folder of the chapters (``*.ipynb``).
+    out : path-like
+        Folder of the edition; replaced if it holds an earlier edition.
+    jobs : int
+        Kernels running at once.
+    timeout : float
+        Seconds allowed per cell.
+    only : sequence of str, optional
+        Build only these chapters (see :func:`chapters`); links to the others become text.
+    log : callable
+        Receives progress lines.
+
+    Returns
+    -------
+    dict
+        The manifest written to ``out/edition.json``.
+
+    Raises
+    ------
+    BuildError
+        A chapter raised; nothing is written.
+    """
+    from meshfree_lab import paper
+
+    t0 = time.perf_counter()
+    chapter_list = chapters(book, only=only)
+    if not chapter_list:
+        raise ValueError(f"book={str(book)!r} has no *.ipynb chapters")
+    records = paper.REGISTRY
+    anchors = [record_anchor(r.id) for r in records]
+    if len(set(anchors)) != len(anchors):
+        dup = sorted({a for a in anchors if anchors.count(a) > 1})
+        raise ValueError(f"registry ids that map to the same anchor: {dup}; rename one of them")
+    src_mathjax = mathjax_source()
+
+    log(f"executing {len(chapter_list)} chapters on {jobs} kernels ...")
+    results = execute(chapter_list, jobs=jobs, timeout=timeout)
+    t_exec = time.perf_counter() - t0
+    for r in results:
+        log(f"  {r.chapter.notebook:40s} {r.seconds:6.1f} s")
+
+    out = _prepare_out(out)
+    shutil.copytree(src_mathjax, out / MATHJAX_DIR)
+    mathjax = _MATHJAX.replace("{url}", f"{MATHJAX_DIR}/MathJax.js?config={MATHJAX_CONFIG}")
+    built = {ch.notebook for ch in chapter_list}
+    overview = next((ch for ch in chapter_list if ch.notebook == OVERVIEW), chapter_list[0])
+    exporter = html_exporter()
+    manifest = {"chapters": [], "overview": overview.html, "mathjax": f"{MATHJAX_DIR}/MathJax.js",
+                "records": [{"id": r.id, "anchor": record_anchor(r.id), "notebook": r.notebook}
+                            for r in records]}
+    for k, r in enumerate(results):
+        ch = r.chapter
+        prev = chapter_list[k - 1] if k > 0 else None
+        nxt = chapter_list[k + 1] if k + 1 < len(chapter_list) else None
+        nb = copy.deepcopy(r.nb)
+        nb.metadata["title"] = ch.title
+        resources = {
+            "metadata": {"name": ch.path.stem, "path": str(ch.path.parent)},
+            "edition": {
+                "mathjax": mathjax,
+                "css": _CSS,
+                "nav_top": _nav(prev, nxt, "top"),
+                "footer": _records_footer(ch, records, "" if ch is overview else overview.html)
+                + _nav(prev, nxt, "bottom"),
+            },
+        }
+        page, _ = exporter.from_notebook_node(nb, resources=resources)
+        page = rewrite_links(page, built)
+        missing = []
+        if ch is overview:
+            page, missing = anchor_records(page, records)
+            if missing:
+                log(f"  note: {len(missing)} records had no row in the overview's table; appended")
+        (out / ch.html).write_text(page, encoding="utf-8")
+        manifest["chapters"].append({
+            "notebook": ch.notebook, "html": ch.html, "title": ch.title,
+            "figures": count_figures(r.nb), "seconds": round(r.seconds, 2),
+            "sha256": _sha256(ch.path),
+        })
+    (out / "index.html").write_text(_index_page(chapter_list, records, mathjax), encoding="utf-8")
+    manifest["build_seconds"] = round(time.perf_counter() - t0, 2)
+    (out / MANIFEST).write_text(json.dumps(manifest, indent=1), encoding="utf-8")
+    log(f"built {len(chapter_list)} chapters into {out} in {manifest['build_seconds']:.1f} s "
+        f"(execution {t_exec:.1f} s on {jobs} kernels)")
+    return manifest
+
+
+# --------------------------------------------------------------------------- CLI
+def _add_html(sub):
+    p = sub.add_parser("html", help="build the HTML edition of the executed book into build/html/",
+                       description="Execute every chapter and export an HTML edition with outputs, "
+                                   "figures, typeset equations, a table of contents and links.")
+    p.add_argument("--book", type=Path, default=BOOK, help="folder of the chapters (default: book/)")
+    p.add_argument("--out", type=Path, default=ROOT / "build" / "html",
+                   help="output folder (default: build/html/)")
+    p.add_argument("--jobs", type=int, default=2, help="chapters executed at once (default: 2)")
+    p.add_argument("--timeout", type=float, default=300, help="seconds allowed per cell (default: 300)")
+    p.add_argument("--only", nargs="+", metavar="CHAPTER",
+                   help="build only the chapters whose file name starts with these (e.g. 00 01)")
+    return p
+
+
+def _run_html(args):
+    build_html(args.book, args.out, jobs=args.jobs, timeout=args.timeout, only=args.only)
+    return 0
+
+
+COMMANDS = {"html": (_add_html, _run_html)}
+
+
+def main(argv=None):
+    """Command line: ``python -m meshfree_lab.edition html [--book B] [--out O] [--jobs N]``.
+
+    Returns the exit status: 0 on success, 1 when a chapter failed, 2 for bad arguments.
+    """
+    parser = argparse.ArgumentParser(prog="python -m meshfree_lab.edition",
+                                     description="Build editions of the meshfree-lab book.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for add, run in COMMANDS.values():
+        add(sub).set_defaults(run=run)
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except BuildError as exc:
+        print(f"edition build failed: {len(exc.errors)} chapter(s) raised", file=sys.stderr)
+        for e in exc.errors:
+            print(f"  {e}", file=sys.stderr)
+        return 1
+    except (ValueError, ImportError, FileNotFoundError) as exc:
+        print(f"edition build failed: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
