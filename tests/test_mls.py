@@ -1,4 +1,4 @@
-"""Tests of meshfree_lab.mls: MLS shape functions, Kim–Kim fast derivatives, RK form (sections 3.1, 4)."""
+"""Tests of meshfree_lab.mls: MLS, Kim–Kim fast derivatives, RK form (sections 3.1 and 4)."""
 
 import math
 
@@ -334,7 +334,7 @@ def test_shift_sign_of_fast_formula():
     x = np.array([0.52, 0.47])
     rho = 0.3
     near, xi, phi, minv = _local_arrays(x, nodes, rho, 2)
-    u = 1 + nodes[near, 0] ** 3 * 0 + 2 * nodes[near, 0] - nodes[near, 1] + nodes[near, 0] * nodes[near, 1]
+    u = 1 + 2 * nodes[near, 0] - nodes[near, 1] + nodes[near, 0] * nodes[near, 1]
     exps = mls.basis_exponents(2, 2)
     for flip, sign_odd in ((1.0, 1.0), (-1.0, -1.0)):
         p = mls.polynomial_basis(flip * xi, 2)

@@ -118,8 +118,9 @@ RECORDS = (
                  "Jittered lattices h = 1/12…1/48, sin(2x+1)cos(3y−1/2), RMS errors: m = 2 rates "
                  "value 3.05/3.05, first 2.00/2.07, second 1.22–1.48/1.08 (fast/exact), gap 2.0 and "
                  "1.1; m = 3: value 3.98, first 3.1–3.6/3.0–3.4, second 1.99/1.95–2.10, gap 2.8–2.9 "
-                 "and 1.95–2.0. For m = 2 the fast second derivatives are 4–6× more accurate than "
-                 "the exact ones; for m = 3 the exact ones are 2–4× more accurate.",
+                 "and 1.95–2.0. Neither is uniformly better: m = 2, exact first derivatives 2–5× and "
+                 "fast second derivatives 4–6× more accurate; m = 3, first derivatives comparable, "
+                 "exact second derivatives 3–4× more accurate.",
     ),
     Record(
         "claim:rk-equals-mls", "4",
