@@ -298,6 +298,13 @@ def test_moment_matrix_semidefinite_and_unisolvence():
             x0, pts, 1.0, order)[0] > 1e12
         with pytest.raises(ValueError, match="unisolvent"):
             mls.shape_functions(x0, pts, 1.0, order)
+    # a lattice edge node with rho = 1.9h: six neighbours (= k) on two rows, M singular
+    grid = lattice([0, 0], [1, 1], 0.1)
+    edge = np.array([[0.5, 0.0]])
+    assert np.isinf(mls.moment_condition(edge, grid, 0.19, 2)[0])
+    assert mls.shape_functions(edge, grid, 0.19, 1)[(0, 0)].nnz == 6  # fine for m = 1
+    with pytest.raises(ValueError, match="point 0 at"):
+        mls.shape_functions(edge, grid, 0.19, 2)
     # the same circle is fine for m = 1, and perturbing it off the conic restores m = 2
     assert mls.moment_condition(x0, circle, 1.0, 1)[0] < 1e3
     bumped = circle * (1 + 0.2 * rng.uniform(-1, 1, (9, 1)))

@@ -51,7 +51,8 @@ RECORDS = (
                 "rank V = k); at least k neighbours are necessary but not sufficient.",
         evidence="Counterexamples (2D): 9 nodes on a circle, m = 2: λ_min/λ_max = −3e-17, rank V = 5 "
                  "of 6; 9 collinear nodes, m = 1: 9e-18, rank 2 of 3; 10 nodes on two lines, m = 2: "
-                 "1e-18, rank 5 of 6; the same circle with m = 1 is fine (9e-2). Off the circle by "
+                 "1e-18, rank 5 of 6; the same circle with m = 1 is fine (9e-2); an edge node of a "
+                 "square lattice with ρ = 1.9h has k = 6 neighbours on two rows and a singular M. Off the circle by "
                  "a relative ε, cond M grows as ε^−2.00 (fitted over ε = 1e-6…1e-1). Random sets "
                  "(hypothesis): M is PSD and never definite when V is rank deficient. "
                  "shape_functions refuses cond > 1e12 with the point and its condition number.",
