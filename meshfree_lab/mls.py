@@ -40,7 +40,10 @@ shift (x − x_I) of section 3.1 the odd derivatives would carry a factor (−1)
 It needs a window differentiable at the evaluation point: the Kim–Kim window
 (1 − |X|)^j has slope −j at the origin, so its exact derivatives do not exist where
 x coincides with a node; ``shape_functions`` then raises ``ValueError`` (the fast
-method is meant for that case).  Exact derivatives are provided up to second order.
+method is meant for that case).  Away from the nodes the exact derivatives of that window
+exist, but its Hessian contains f'(r)/r, which grows like j/r near every node: use a C¹+
+window (``WendlandC2``, ``QuarticSpline``, ``CubicSpline``) with ``method="exact"``.
+Exact derivatives are provided up to second order.
 
 Checks and cost
 ---------------
