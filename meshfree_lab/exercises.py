@@ -25,6 +25,22 @@ __all__ = [
     "check_kernel_constant",
     "check_smoothness_class",
     "check_estimate_rate",
+    "check_gradient_sign",
+    "check_summation_density",
+    "check_random_truncation_rate",
+    "check_pair_momentum",
+    "check_monaghan_viscosity",
+    "check_star_state",
+    "check_interior_row",
+    "check_neumann_row",
+    "check_support_threshold",
+    "support_threshold",
+    "check_obstacle_speedup",
+    "check_gap_mean",
+    "PAIR_31",
+    "PAIR_32",
+    "RIEMANN_33",
+    "SUPPORT_63",
 ]
 
 
@@ -169,3 +185,606 @@ def check_estimate_rate(rate, errors=None, h=None):
     if r < 0:
         raise ExerciseError(f"your rate is {r:.2f}: the error should fall as h → 0; sort h and errors consistently")
     raise ExerciseError(f"your rate is {r:.2f}, expected about 2.")
+
+
+# ---------------------------------------------------------------- shared helpers (chapters 2–7)
+
+def _number(value, what):
+    """``value`` as a float, or ExerciseError naming what was expected."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ExerciseError(f"{what} should be a number, got {type(value).__name__}") from None
+    if arr.size != 1:
+        raise ExerciseError(f"{what} should be a single number, got an array of shape {arr.shape}")
+    v = float(arr.reshape(()))
+    if not math.isfinite(v):
+        raise ExerciseError(f"{what} is {v}: a finite number is expected")
+    return v
+
+
+def _vector(value, n, what):
+    """``value`` (array_like or a sparse row) as a float vector of length ``n``."""
+    if hasattr(value, "toarray"):
+        value = value.toarray()
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ExerciseError(f"{what} should be an array of numbers, got {type(value).__name__}") from None
+    if arr.size != n:
+        raise ExerciseError(f"{what} should have {n} entries (one per node/particle), got shape {arr.shape}")
+    arr = arr.ravel()
+    if not np.all(np.isfinite(arr)):
+        raise ExerciseError(f"{what} contains NaN or inf")
+    return arr
+
+
+def _same(a, b, rel=1e-6):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= rel * max(np.max(np.abs(b)), 1e-300)))
+
+
+# ---------------------------------------------------------------- chapter 2
+
+#: the five particles of Exercise 2.1: a lattice with V = 0.1, h = 0.1 (h/Δx = 1), f = x
+_GRAD_X = np.array([-0.2, -0.1, 0.0, 0.1, 0.2])
+_GRAD_V, _GRAD_H = 0.1, 0.1
+
+
+def check_gradient_sign(value):
+    """Check the SPH estimate of df/dx for f = x at x = 0 (Exercise 2.1, eq. 4).
+
+    The particles are those of the exercise: x_j = −0.2, −0.1, 0, 0.1, 0.2, volumes
+    V_j = 0.1, cubic spline (1D) with h = 0.1; ∇ acts on the evaluation point x_i = 0.
+
+    Parameters
+    ----------
+    value : float
+        The student's ⟨df/dx⟩(0).
+    """
+    what = "your estimate ⟨df/dx⟩(0) for f = x"
+    if _not_attempted(value, what):
+        return False
+    v = _number(value, what)
+    from meshfree_lab.kernels import CubicSpline
+    from meshfree_lab.sph.approximation import gradient_matrices
+
+    x = _GRAD_X[:, None]
+    G = gradient_matrices(x, _GRAD_H, _GRAD_V, 1.0)[0]
+    expected = float((G @ _GRAD_X)[2])
+    if _close(v, expected):
+        return _ok(f"⟨df/dx⟩(0) = {expected:.6g}: with ∇ acting on x_i the sum carries a PLUS sign "
+                   "(and on this lattice with h/Δx = 1 it is exact for f = x).")
+    k = CubicSpline(1)
+    dxi = 0.0 - _GRAD_X
+    no_direction = float(np.sum(_GRAD_V * _GRAD_X * k.dr(np.abs(dxi), _GRAD_H)))
+    if _close(v, -expected):
+        hint = ("that is the printed minus sign of (4): with ∇ acting on the evaluation point x_i "
+                "(the \"|_{x=x_i}\" of the paper) the estimate is +Σ_j V_j f_j ∇_i W_ij; the minus "
+                "sign belongs to the gradient with respect to x_j")
+    elif _close(v, expected / _GRAD_V) or _close(v, -expected / _GRAD_V):
+        hint = "you left out the particle volumes V_j = m_j/ρ_j = 0.1 (and check the sign of (4))"
+    elif abs(v - no_direction) < 1e-9 * max(1.0, abs(expected)):
+        hint = ("you summed V_j f_j dW/dr: the gradient of W(|x_i − x_j|) also carries the direction "
+                "(x_i − x_j)/|x_i − x_j| — use CubicSpline(1).gradient(x_i − x_j, h)")
+    else:
+        hint = "use ∇_i W_ij = CubicSpline(1).gradient(x_i − x_j, h) and the volumes V_j = 0.1"
+    raise ExerciseError(f"{what} is {v:.4g}; expected {expected:.4g} — {hint}.")
+
+
+def check_summation_density(rho, x, m, h):
+    """Check a summation density ρ_i = Σ_j m_j W(|x_i − x_j|, h) (Exercise 2.2).
+
+    Cubic spline, one smoothing length ``h`` for every particle, the dimension taken
+    from ``x``.
+
+    Parameters
+    ----------
+    rho : array_like, shape (N,)
+        The student's densities.
+    x : array_like, shape (N, dim)
+    m : float or array_like, shape (N,)
+    h : float
+    """
+    what = "your summation density"
+    if _not_attempted(rho, what):
+        return False
+    from meshfree_lab.kernels import CubicSpline
+    from meshfree_lab.neighbors import find_pairs
+    from meshfree_lab.sph.density import summation_density
+
+    x = np.atleast_2d(np.asarray(x, dtype=float))
+    n, dim = x.shape
+    m = np.broadcast_to(np.asarray(m, dtype=float), (n,))
+    got = _vector(rho, n, what)
+    expected = summation_density(x, m, h, "cubic")
+    if _same(got, expected):
+        return _ok(f"ρ matches the library's summation density at all {n} particles "
+                   f"(from {expected.min():.4g} to {expected.max():.4g}).")
+    k = CubicSpline(dim)
+    hints = []
+    if _same(got, expected - m * k(0.0, h)):
+        hints.append("the self term is missing: the sum runs over ALL j, including j = i "
+                     "(it contributes m_i W(0, h), the largest term)")
+    if _same(got, expected * h**dim / k.constant):
+        hints.append(f"you used the bare profile f(q); the kernel is normalised, W = C/hⁿ f(r/h) "
+                     f"with C = {k.constant:.4g} in {dim}D")
+    if _same(got, expected / k.constant):
+        hints.append(f"the constant C = {k.constant:.4g} is missing from W = C/hⁿ f(r/h)")
+    short = find_pairs(x, x, h)
+    rho_short = np.bincount(short.i, weights=m[short.j] * k(short.r, h), minlength=n)
+    if _same(got, rho_short):
+        hints.append("your neighbour search stops at r = h, but the cubic spline reaches 2h "
+                     "(its support is kernel.support · h)")
+    for d in (1, 2, 3):
+        if d != dim and _same(got, expected * CubicSpline(d).constant / k.constant * h ** (dim - d)):
+            hints.append(f"you used the {d}D kernel for {dim}D particles")
+    worst = int(np.argmax(np.abs(got - expected)))
+    hint = "; ".join(hints) if hints else "check the kernel, its support 2h and the self term"
+    raise ExerciseError(f"{what} differs from the expected one: at particle {worst} you have "
+                        f"{got[worst]:.5g}, expected {expected[worst]:.5g} — {hint}.")
+
+
+def check_random_truncation_rate(rate_n, rate_dx_2d):
+    """Check the predicted truncation-error rates of random particles at fixed h (Exercise 2.3).
+
+    Parameters
+    ----------
+    rate_n : float
+        a in ε_T ∝ N^a (N particles, h fixed).
+    rate_dx_2d : float
+        b in ε_T ∝ Δx^b for random particles in 2D (Δx = N^(−1/2)), h fixed.
+    """
+    what = "your predicted rates"
+    if _not_attempted(rate_n, "the rate in N") or _not_attempted(rate_dx_2d, "the rate in Δx (2D)"):
+        return False
+    a = _number(rate_n, "the rate in N")
+    b = _number(rate_dx_2d, "the rate in Δx (2D)")
+    ok_a, ok_b = abs(a + 0.5) < 0.05, abs(b - 1.0) < 0.05
+    if ok_a and ok_b:
+        return _ok("ε_T ∝ N^(−1/2) (Monte Carlo) — in 2D, N = Δx⁻², so ε_T ∝ Δx¹. Compare with the "
+                   "measured rates below.")
+    hints = []
+    if not ok_a:
+        if abs(a - 0.5) < 0.05:
+            hints.append("a = +1/2 would make the error grow with N: the sign")
+        elif abs(a + 1.0) < 0.05:
+            hints.append("a = −1 is the rate of low-discrepancy (quasi-random) sets, not of random ones: "
+                         "a random sum is a Monte Carlo estimate, its standard deviation falls like 1/√N")
+        elif abs(a) < 0.05:
+            hints.append("a = 0 is regime B (h ∝ Δx, a fixed number of neighbours); here h is fixed")
+        else:
+            hints.append(f"a = {a:.3g}: the standard deviation of a Monte Carlo sum falls like N^(−1/2)")
+    if not ok_b:
+        if abs(b - 0.5) < 0.05:
+            hints.append("b = 1/2 is the 1D relation (N = 1/Δx); in 2D N = Δx⁻², so N^(−1/2) = Δx¹")
+        elif abs(b - 2.0) < 0.05:
+            hints.append("b = 2: N^(−1/2) with N = Δx⁻² is Δx^1 — you forgot the square root")
+        elif abs(b + 1.0) < 0.05:
+            hints.append("b = −1 would make the error grow as the particles get denser: the sign")
+        elif ok_a:
+            hints.append(f"b = {b:.3g}: substitute N = Δx⁻² into N^(−1/2)")
+        else:
+            hints.append("then substitute N = Δx⁻² for b")
+    raise ExerciseError(f"{what}: a = {a:.3g}, b = {b:.3g} — " + "; ".join(hints) + ".")
+
+
+# ---------------------------------------------------------------- chapter 3
+
+#: the pair of Exercise 3.1 (1D, cubic spline): positions, smoothing length, masses, densities, pressures
+PAIR_31 = dict(x=(0.0, 0.015), h=0.01, m=(0.01, 0.02), rho=(1.0, 1.5), p=(1.0, 0.4))
+
+
+def _pair_31_terms():
+    from meshfree_lab.kernels import CubicSpline
+    from meshfree_lab.neighbors import find_pairs
+    from meshfree_lab.sph import equations as eq
+
+    d = PAIR_31
+    x = np.array(d["x"])[:, None]
+    m, rho, p = (np.array(d[k]) for k in ("m", "rho", "p"))
+    h = np.full(2, d["h"])
+    pairs = find_pairs(x, x, 2.0 * d["h"])
+    pk = eq.pair_kernel(CubicSpline(1), pairs, h)
+    acc = eq.momentum_rate(pairs, m, rho, p, pk.grad)[:, 0]
+    grad_i = float(CubicSpline(1).gradient(x[0] - x[1], d["h"])[0])
+    return acc, m, rho, p, grad_i
+
+
+def check_pair_momentum(a_i, a_j):
+    """Check the accelerations of the two particles of Exercise 3.1 by eq. (8).
+
+    Parameters
+    ----------
+    a_i, a_j : float
+        dU/dt of particle i (at x = 0) and j (at x = 0.015) from their mutual pressure force
+        (data ``PAIR_31``).
+    """
+    what = "your accelerations"
+    if _not_attempted(a_i, "a_i") or _not_attempted(a_j, "a_j"):
+        return False
+    ai, aj = _number(a_i, "a_i"), _number(a_j, "a_j")
+    acc, m, rho, p, g = _pair_31_terms()
+    if _close(ai, acc[0]) and _close(aj, acc[1]):
+        return _ok(f"a_i = {acc[0]:.5g}, a_j = {acc[1]:.5g}; m_i a_i + m_j a_j = "
+                   f"{m[0] * acc[0] + m[1] * acc[1]:.1e}: the pair force is antisymmetric, momentum is conserved.")
+    momentum = m[0] * ai + m[1] * aj
+    coef = p[0] / rho[0] ** 2 + p[1] / rho[1] ** 2
+    hints = []
+    if _close(ai, -acc[0]) and _close(aj, -acc[1]):
+        hints.append("both signs are reversed: a positive pressure pushes the particles APART, so "
+                     "a_i < 0 (i is on the left). ∇_i W_ij is taken with x_i − x_j, and (8) has a minus sign")
+    elif _close(ai, acc[0]) and _close(aj, -acc[1]):
+        hints.append("a_j has the sign of a_i: for particle j the gradient is ∇_j W_ji = −∇_i W_ij "
+                     "(it points the other way)")
+    elif _close(ai, -m[0] * coef * g) or _close(aj, m[1] * coef * g):
+        hints.append("the acceleration of i carries the mass of the OTHER particle, m_j (and that of j carries m_i)")
+    elif _close(ai, -m[1] * 2 * p[0] / rho[0] ** 2 * g) or _close(aj, m[0] * 2 * p[1] / rho[1] ** 2 * g):
+        hints.append("use the symmetric pressure term p_i/ρ_i² + p_j/ρ_j² of (8) in BOTH accelerations")
+    if not math.isclose(momentum, 0.0, abs_tol=1e-9 * max(abs(m[0] * ai), abs(m[1] * aj), 1e-300)):
+        hints.append(f"your m_i a_i + m_j a_j = {momentum:.4g} ≠ 0: your pair force does not conserve momentum")
+    hint = "; ".join(hints) if hints else "a_i = −m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij, and the same with i ↔ j"
+    raise ExerciseError(f"{what}: a_i = {ai:.5g}, a_j = {aj:.5g}; expected {acc[0]:.5g} and {acc[1]:.5g} — {hint}.")
+
+
+#: the pairs of Exercise 3.2 (1D): x_i = 0, x_j = 0.005, h̄ = 0.02, ρ_i, ρ_j, c_i, c_j, α, β, ε;
+#: velocities (v_i, v_j) for the approaching and for the receding pair
+PAIR_32 = dict(x=(0.0, 0.005), h=0.02, rho=(1.0, 1.25), c=(1.2, 1.0), alpha=1.0, beta=2.0, eps=0.01,
+               v_approach=(0.5, -0.5), v_recede=(-0.5, 0.5))
+
+
+def _pi_32(v, *, mu_sign=1.0, eps=None):
+    d = PAIR_32
+    eps = d["eps"] if eps is None else eps
+    xij = d["x"][0] - d["x"][1]
+    vij = v[0] - v[1]
+    mu = mu_sign * d["h"] * vij * xij / (xij**2 + eps * d["h"] ** 2)
+    return (-d["alpha"] * 0.5 * sum(d["c"]) * mu + d["beta"] * mu**2) / (0.5 * sum(d["rho"]))
+
+
+def check_monaghan_viscosity(pi_approach, pi_recede):
+    """Check Monaghan's artificial viscous pressure Π_ij for the two pairs of Exercise 3.2.
+
+    Parameters
+    ----------
+    pi_approach, pi_recede : float
+        Π_ij of the approaching and of the receding pair (data ``PAIR_32``).
+    """
+    if _not_attempted(pi_approach, "Π for the approaching pair") or _not_attempted(pi_recede, "Π for the receding pair"):
+        return False
+    pa, pr = _number(pi_approach, "Π_ij (approaching)"), _number(pi_recede, "Π_ij (receding)")
+    from meshfree_lab.sph.viscosity import monaghan_viscosity
+
+    d = PAIR_32
+    xij = np.array([[d["x"][0] - d["x"][1]]] * 2)
+    vij = np.array([[d["v_approach"][0] - d["v_approach"][1]], [d["v_recede"][0] - d["v_recede"][1]]])
+    two = np.ones(2)
+    expected, _ = monaghan_viscosity(xij, vij, d["h"] * two, d["rho"][0] * two, d["rho"][1] * two,
+                                     d["c"][0] * two, d["c"][1] * two, d["alpha"], d["beta"], d["eps"])
+    ok_a, ok_r = _close(pa, expected[0]), math.isclose(pr, 0.0, abs_tol=1e-12)
+    if ok_a and ok_r:
+        return _ok(f"Π = {expected[0]:.6g} for the approaching pair and 0 for the receding one.")
+    hints = []
+    if not ok_r:
+        if any(_close(pr, w) for w in (pa, expected[0], _pi_32(d["v_recede"]),
+                                        _pi_32(d["v_recede"], mu_sign=-1.0))):
+            hints.append("the receding pair (v_ij·x_ij > 0) gets NO viscosity: Π_ij acts only on "
+                         "approaching pairs, otherwise it would also brake expansions")
+        else:
+            hints.append(f"Π for the receding pair is {pr:.4g}; it must be 0 (v_ij·x_ij > 0)")
+    if not ok_a:
+        if _close(pa, _pi_32(d["v_approach"], mu_sign=-1.0)):
+            hints.append("the sign of μ_ij: for an approaching pair v_ij·x_ij < 0, so μ_ij < 0 and "
+                         "−α c̄ μ_ij > 0 — use x_ij = x_i − x_j and v_ij = v_i − v_j (same order)")
+        elif _close(pa, _pi_32(d["v_approach"], eps=0.0)):
+            hints.append(f"you dropped the regulariser: the denominator is r_ij² + ε h̄² with ε = {d['eps']}; "
+                         "at this close distance (r = h/4) it changes μ noticeably, and it keeps μ finite as r → 0")
+        elif _close(pa, -expected[0]):
+            hints.append("Π_ij ≥ 0 for approaching pairs: check the sign of the α term")
+        else:
+            hints.append("μ_ij = h̄ v_ij·x_ij/(r_ij² + ε h̄²), Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄ with bars the pair means")
+    raise ExerciseError(f"your Π values are {pa:.5g} (approaching) and {pr:.4g} (receding); "
+                        f"expected {expected[0]:.5g} and 0 — " + "; ".join(hints) + ".")
+
+
+#: the Riemann problem of Exercise 3.3: (ρ, u, p) left and right, γ = 1.4
+RIEMANN_33 = dict(left=(1.0, 0.0, 0.1), right=(0.5, 0.0, 1.0), gamma=1.4)
+
+
+def check_star_state(p_star, left_wave, right_wave):
+    """Check the star pressure and the wave types of the Riemann problem of Exercise 3.3.
+
+    Parameters
+    ----------
+    p_star : float
+    left_wave, right_wave : {"shock", "rarefaction"}
+    """
+    if any(_not_attempted(v, w) for v, w in ((p_star, "p*"), (left_wave, "the left wave"),
+                                              (right_wave, "the right wave"))):
+        return False
+    from meshfree_lab.sph import riemann
+
+    d = RIEMANN_33
+    star = riemann.star_state(d["left"], d["right"], d["gamma"])
+    p = _number(p_star, "p*")
+    hints = []
+    if not _close(p, star.p, rel=1e-4):
+        sod = riemann.star_state((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), 1.4).p
+        other_gamma = riemann.star_state(d["left"], d["right"], 5 / 3).p
+        if _close(p, sod, rel=1e-4):
+            hints.append("that is the star pressure of Sod's problem: solve for the new data")
+        elif _close(p, other_gamma, rel=1e-4):
+            hints.append("that is the answer for γ = 5/3; the gas here has γ = 1.4")
+        elif _close(p, 0.5 * (d["left"][2] + d["right"][2]), rel=1e-4):
+            hints.append("p* is not the mean of the two pressures: it is the root of "
+                         "f_L(p) + f_R(p) + u_R − u_L = 0")
+        else:
+            hints.append(f"p* = {p:.5g} is not the root of f_L(p) + f_R(p) + u_R − u_L = 0")
+    for name, given, want, pk in (("left", left_wave, star.left_wave, d["left"][2]),
+                                  ("right", right_wave, star.right_wave, d["right"][2])):
+        g = str(given).strip().lower()
+        if g not in ("shock", "rarefaction"):
+            hints.append(f"the {name} wave should be \"shock\" or \"rarefaction\", got {given!r}")
+        elif g != want:
+            hints.append(f"the {name} wave is a {want}: a wave is a shock when p* exceeds the pressure "
+                         f"of the gas it runs into (p = {pk:g} on the {name}), a rarefaction when p* is below it")
+    if not hints:
+        return _ok(f"p* = {star.p:.6g}; {star.left_wave} to the left, {star.right_wave} to the right "
+                   f"(u* = {star.u:.4g}).")
+    raise ExerciseError(f"expected p* = {star.p:.5g} — " + "; ".join(hints) + ".")
+
+
+# ---------------------------------------------------------------- chapter 6
+
+def _collocation_rows(nodes, node, kind):
+    """The unscaled library row (assemble, m = 2, ρ = 3Δx, default window) and the operators."""
+    from meshfree_lab.collocation import assemble, default_rho
+    from meshfree_lab.mls import shape_functions
+
+    n = len(nodes)
+    if not 0 <= int(node) < n:
+        raise ValueError(f"node must be an index 0 <= node < {n}, got {node}")
+    node = int(node)
+    if kind == "interior" and not nodes.interior[node]:
+        raise ValueError(f"node {node} is a boundary node ({nodes.labels[node]!r}); pick an interior node")
+    if kind == "neumann" and nodes.interior[node]:
+        raise ValueError(f"node {node} is an interior node; pick a boundary node for a Neumann row")
+    mask = np.zeros(n, bool)
+    if kind == "neumann":
+        mask[node] = True
+    system, rho = assemble(nodes, 0.0, dirichlet=0.0, neumann=0.0, neumann_mask=mask, order=2)
+    k = int(np.flatnonzero(system.row_nodes == node)[0])
+    row = system.matrix[k].toarray().ravel() / system.row_scale[k]
+    D = shape_functions(nodes.points[node:node + 1], nodes.points, default_rho(nodes.spacing, 2), order=2)
+    ops = {alpha: D[alpha].toarray().ravel() for alpha in ((0, 0), (1, 0), (0, 1), (2, 0), (0, 2))}
+    return row, ops, float(rho), system.row_scale[k]
+
+
+def check_interior_row(row, nodes, node):
+    """Check one interior collocation row −(Ψ^[2,0] + Ψ^[0,2])(X_I) (Exercise 6.1).
+
+    m = 2, ρ = 3Δx, the default window (1 − |X|)⁴, fast derivatives.
+
+    Parameters
+    ----------
+    row : array_like, shape (N,), or a sparse 1 × N row
+        The student's row: the coefficient of u_j for every node j.
+    nodes : meshfree_lab.nodes.NodeSet
+    node : int
+        The interior node I.
+    """
+    what = f"your interior row at node {node}"
+    if _not_attempted(row, what):
+        return False
+    expected, ops, rho, scale = _collocation_rows(nodes, node, "interior")
+    got = _vector(row, len(nodes), what)
+    if _same(got, expected):
+        return _ok(f"the row has {np.count_nonzero(expected)} nonzeros (the nodes within ρ of X_I) and "
+                   f"sums to {expected.sum():.1e}: −Δ of a constant is 0.")
+    lap = ops[2, 0] + ops[0, 2]
+    if _same(got, lap):
+        hint = "the sign: the equation is −Δu = f, so the row is −(Ψ^[2,0] + Ψ^[0,2]), not +"
+    elif _same(got, ops[0, 0]) or _same(got, -ops[0, 0]):
+        hint = "that is Ψ^[0,0], the Dirichlet (value) row; the interior row uses the second derivatives"
+    elif any(_same(got, s * ops[a]) for s in (1, -1) for a in ((2, 0), (0, 2))):
+        hint = "one of the two terms is missing: the Laplacian needs both Ψ^[2,0] and Ψ^[0,2]"
+    elif _same(got, scale * expected):
+        hint = (f"that is the library's row scaled by ρ² = {scale:.4g}; the printed row is unscaled "
+                "(the scaling changes the conditioning, not the solution)")
+    elif _same(got, 2 * expected) or _same(got, 0.5 * expected):
+        hint = "a factor 2: Ψ^[α] already contains the α! of the Taylor coefficient — do not divide or multiply"
+    else:
+        hint = "the row is −(Ψ^[2,0] + Ψ^[0,2]) of the shape functions at X_I, with m = 2 and ρ = 3Δx"
+    raise ExerciseError(f"{what} is not the collocation row — {hint}.")
+
+
+def check_neumann_row(row, nodes, node):
+    """Check one Neumann collocation row (Ψ^[1,0], Ψ^[0,1])(X_I) · n(X_I) (Exercise 6.2).
+
+    m = 2, ρ = 3Δx, the default window, fast derivatives, n the outward unit normal
+    stored in ``nodes``.
+
+    Parameters
+    ----------
+    row : array_like, shape (N,), or a sparse 1 × N row
+    nodes : meshfree_lab.nodes.NodeSet
+    node : int
+        A boundary node.
+    """
+    what = f"your Neumann row at node {node}"
+    if _not_attempted(row, what):
+        return False
+    expected, ops, rho, scale = _collocation_rows(nodes, node, "neumann")
+    got = _vector(row, len(nodes), what)
+    n = nodes.normals[node]
+    if _same(got, expected):
+        return _ok(f"the row is ∂/∂n with the outward normal n = ({n[0]:.3g}, {n[1]:.3g}).")
+    tangential = -n[1] * ops[1, 0] + n[0] * ops[0, 1]
+    if _same(got, -expected):
+        hint = (f"that is the INWARD normal; ∂u/∂n = h uses the outward one, here n = ({n[0]:.3g}, {n[1]:.3g}) "
+                "— pointing out of the domain")
+    elif _same(got, tangential) or _same(got, -tangential):
+        hint = "that is the tangential derivative (along the boundary), not the normal one"
+    elif _same(got, ops[0, 0]):
+        hint = "that is Ψ^[0,0], the Dirichlet row; a Neumann row uses the first derivatives"
+    elif _same(got, scale * expected):
+        hint = f"that is the library's row scaled by ρ = {scale:.4g}; the printed row is unscaled"
+    else:
+        hint = "the row is n_x Ψ^[1,0] + n_y Ψ^[0,1] at X_I with the outward unit normal n"
+    raise ExerciseError(f"{what} is not the Neumann row — {hint}.")
+
+
+#: the node set of Exercise 6.3: a lattice on the unit square, Δx = 0.1, and its node at (0.5, 0)
+SUPPORT_63 = dict(lower=(0.0, 0.0), upper=(1.0, 1.0), spacing=0.1, point=(0.5, 0.0))
+
+
+def support_threshold(point, order=2, max_factor=4.0):
+    """The smallest ρ/Δx above which the MLS moment matrix at a node of the Exercise 6.3 lattice
+    is invertible (m = ``order``, default window).
+
+    The set of nodes with positive weight changes only where ρ crosses a lattice
+    distance d = √(a² + b²) Δx, so the moment matrix is tested once between
+    consecutive distances (``meshfree_lab.mls.moment_condition``).
+
+    Returns
+    -------
+    float
+        The lattice distance d/Δx at which M becomes invertible.
+    """
+    from meshfree_lab import nodes as N
+    from meshfree_lab.mls import moment_condition
+
+    d = SUPPORT_63
+    ns = N.box(d["lower"], d["upper"], d["spacing"])
+    k = int(np.argmin(np.linalg.norm(ns.points - np.asarray(point, float), axis=1)))
+    a = np.arange(int(max_factor) + 2)
+    dist = np.unique(np.sqrt(a[:, None] ** 2 + a[None, :] ** 2).ravel())
+    dist = dist[dist <= max_factor + 1]
+    for lo, hi in zip(dist[:-1], dist[1:]):
+        cond = moment_condition(ns.points[k:k + 1], ns.points, 0.5 * (lo + hi) * d["spacing"], order=order)[0]
+        if cond < 1e10:
+            return float(lo)
+    raise ValueError(f"no threshold below ρ = {max_factor}Δx")
+
+
+def check_support_threshold(value):
+    """Check the smallest support ρ/Δx for an invertible m = 2 moment matrix at the edge node of
+    Exercise 6.3 (the node (0.5, 0) on the bottom side of a lattice, Δx = 0.1).
+
+    Parameters
+    ----------
+    value : float
+        ρ/Δx: just above it, M is invertible; at and below it, singular.
+    """
+    what = "your threshold ρ/Δx"
+    if _not_attempted(value, what):
+        return False
+    v = _number(value, what)
+    expected = support_threshold(SUPPORT_63["point"])
+    if expected - 1e-9 <= v <= expected + 0.05:
+        return _ok(f"ρ must exceed {expected:g}Δx at a node on a straight edge: the nodes at distance "
+                   f"{expected:g}Δx bring the third row of nodes into the half disk.")
+    interior = support_threshold((0.5, 0.5))
+    if abs(v - math.sqrt(2)) < 0.05:
+        hint = ("just above √2 Δx the half disk holds 6 nodes — as many as the 6 monomials 1, x, y, x², xy, y² — "
+                "but they lie on the two lines y = 0 and y = Δx: the quadratic y(y − Δx) vanishes at all of them, "
+                "so they are not unisolvent and M is singular. (√2 is the threshold of an interior node, "
+                f"whose 3 × 3 block is unisolvent: {interior:.4g})")
+    elif abs(v - 1.0) < 0.05:
+        hint = ("just above Δx the support holds only 4 nodes inside the domain (the node and its three "
+                "neighbours), fewer than the 6 coefficients of a quadratic")
+    elif v < 1.0:
+        hint = "below Δx the support holds only the node itself"
+    elif 1.0 < v < expected:
+        hint = ("count the nodes with positive weight (distance < ρ, the window vanishes at |X| = 1) "
+                "and check whether they all lie on two lines")
+    elif abs(v - 3.0) < 0.05:
+        hint = "3Δx is the library's default (safe on every node set and accurate), not the threshold"
+    else:
+        hint = f"that is more than needed: at ρ slightly above {expected:g}Δx the moment matrix is already invertible"
+    raise ExerciseError(f"{what} is {v:.4g}; expected {expected:.4g} — {hint}.")
+
+
+# ---------------------------------------------------------------- chapter 7
+
+_DUCT_REFERENCE = {}
+
+
+def _duct_reference_speed(points):
+    """u at points from the curved-P2 FEM reference (n = 32), built once."""
+    if "ref" not in _DUCT_REFERENCE:
+        from meshfree_lab.reference import fem
+
+        _DUCT_REFERENCE["ref"] = fem.duct_flow(32, element="P2")
+    return _DUCT_REFERENCE["ref"].velocity(np.asarray(points, float))[:, 0]
+
+
+def check_obstacle_speedup(u_top):
+    """Check the speed at the top of the obstacle, u(0, 0.5), in units of the inflow speed (Exercise 7.1).
+
+    The expected value comes from the finite element reference (curved P2, n = 32);
+    answers within 2 % are accepted.
+
+    Parameters
+    ----------
+    u_top : float
+    """
+    what = "your speed at the top of the obstacle"
+    if _not_attempted(u_top, what):
+        return False
+    v = _number(u_top, what)
+    expected, wall = _duct_reference_speed([(0.0, 0.5), (0.0, 1.0)])
+    if abs(v - expected) < 0.02 * expected:
+        return _ok(f"u(0, 0.5) ≈ {expected:.3f}: more than the free stream (1) and more than the unbounded "
+                   f"cylinder (2) — the walls confine the flow.")
+    if abs(v - 2.0) < 0.02:
+        hint = ("2 is the value of the unbounded stream past a cylinder, 1 + R²/y² at y = R; in the duct the "
+                "walls squeeze the flow through the gaps, and the speed at the body is higher — evaluate "
+                "flow.velocity at (0, 0.5)")
+    elif abs(v - 1.0) < 0.02:
+        hint = "1 is the inflow speed, far from the obstacle; evaluate at (0, 0.5), on top of the body"
+    elif abs(v + expected) < 0.02 * expected:
+        hint = "the sign: the velocity is (u, v) = (∂ψ/∂y, −∂ψ/∂x), and the stream goes in the +x direction"
+    elif abs(v) < 0.05:
+        hint = ("that is about 0: the vertical velocity v (zero on top of the body by symmetry) or the speed at "
+                "a stagnation point (±0.5, 0); take the x-component u at (0, 0.5)")
+    elif abs(v - wall) < 0.02 * wall:
+        hint = f"that is the speed at the wall (0, 1), {wall:.3f}; the maximum sits on the body, at (0, 0.5)"
+    else:
+        hint = "evaluate flow.velocity(np.array([[0.0, 0.5]])) and take the x-component"
+    raise ExerciseError(f"{what} is {v:.4g}; expected about {expected:.3f} — {hint}.")
+
+
+def check_gap_mean(value):
+    """Check the mean speed across the gap 0.5 < y < 1 on x = 0 (Exercise 7.2).
+
+    By (17) ψ = 1 on the wall y = 1 and ψ = 0 on the body, so the flux through the gap
+    is 1 and its mean speed is 1/0.5 = 2 exactly.
+
+    Parameters
+    ----------
+    value : float
+    """
+    what = "your mean speed across the gap"
+    if _not_attempted(value, what):
+        return False
+    v = _number(value, what)
+    psi_wall, psi_body, width = 1.0, 0.0, 1.0 - 0.5
+    expected = (psi_wall - psi_body) / width
+    if abs(v - expected) < 0.01:
+        return _ok(f"the mean is {expected:g}: the flux ψ(0, 1) − ψ(0, 0.5) = 1 through a gap of width 0.5.")
+    if 2.4 < v < 2.8:
+        hint = ("that is the PEAK speed, at the surface of the body; the mean over the gap is lower — "
+                "the flux between the two stream lines divided by the width")
+    elif abs(v - 1.0) < 0.02:
+        hint = ("1 is the inflow speed (or the flux itself): the flux ψ(0, 1) − ψ(0, 0.5) = 1 passes "
+                "through a gap of width 0.5, not 1")
+    elif abs(v - 4.0) < 0.04:
+        hint = "the gap 0.5 < y < 1 has width 0.5, not 0.25"
+    elif abs(v - 0.5) < 0.01:
+        hint = "mean speed = flux / width, not width / flux"
+    elif 1.7 < v < 1.85:
+        hint = "that is the speed at the wall (0, 1), the slowest point of the gap"
+    else:
+        hint = "use the stream function: the flux between two stream lines is the difference of ψ"
+    raise ExerciseError(f"{what} is {v:.4g}; expected {expected:g} — {hint}.")

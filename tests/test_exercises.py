@@ -68,3 +68,178 @@ def test_every_exercise_has_answer_solution_and_check(path):
         if "solution" in c["metadata"].get("tags", []):
             assert "exercises.check_" in "".join(cells[k + 1]["source"]), (
                 f"{path.name}: the solution in cell {k} must be followed by its check")
+
+
+# ---------------------------------------------------------------- chapters 2, 3, 6, 7
+
+def _raises(match, fn, *args):
+    with pytest.raises(ExerciseError, match=match):
+        fn(*args)
+
+
+def test_gradient_sign_feedback():
+    import numpy as np
+
+    from meshfree_lab.kernels import CubicSpline
+
+    k, x = CubicSpline(1), np.array([-0.2, -0.1, 0.0, 0.1, 0.2])
+    grad = k.gradient((0.0 - x)[:, None], 0.1)[:, 0]
+    right = float(np.sum(0.1 * x * grad))
+    assert math.isclose(right, 1.0, rel_tol=1e-12)       # h/Δx = 1: the lattice sum is exact
+    assert ex.check_gradient_sign(right)
+    assert ex.check_gradient_sign(...) is False
+    _raises("printed minus sign", ex.check_gradient_sign, -right)
+    _raises("volumes", ex.check_gradient_sign, right / 0.1)
+    _raises("direction", ex.check_gradient_sign, float(np.sum(0.1 * x * k.dr(np.abs(x), 0.1))))
+
+
+def test_summation_density_feedback():
+    import numpy as np
+
+    from meshfree_lab.kernels import CubicSpline
+
+    rng = np.random.default_rng(4)
+    x, m, h = rng.random((15, 2)) * 0.3, 0.01 * (1 + rng.random(15)), 0.08
+    k = CubicSpline(2)
+    r = np.linalg.norm(x[:, None] - x[None], axis=2)      # 15 x 15: a small teaching set
+    right = (m[None] * k(r, h)).sum(1)
+    assert ex.check_summation_density(right, x, m, h)
+    assert ex.check_summation_density(..., x, m, h) is False
+    _raises("self term", ex.check_summation_density, right - m * k(0.0, h), x, m, h)
+    _raises("normalised", ex.check_summation_density, (m[None] * k.profile(r / h)).sum(1), x, m, h)
+    _raises("reaches 2h", ex.check_summation_density, (m[None] * k(r, h) * (r < h)).sum(1), x, m, h)
+    _raises("1D kernel", ex.check_summation_density, (m[None] * CubicSpline(1)(r, h)).sum(1), x, m, h)
+    _raises("15 entries", ex.check_summation_density, right[:-1], x, m, h)
+
+
+def test_random_truncation_rate_feedback():
+    assert ex.check_random_truncation_rate(-0.5, 1.0)
+    assert ex.check_random_truncation_rate(..., 1.0) is False
+    _raises("1D relation", ex.check_random_truncation_rate, -0.5, 0.5)
+    _raises("low-discrepancy", ex.check_random_truncation_rate, -1.0, 1.0)
+    _raises("regime B", ex.check_random_truncation_rate, 0.0, 1.0)
+    _raises("square root", ex.check_random_truncation_rate, -0.5, 2.0)
+
+
+def test_pair_momentum_feedback():
+    import numpy as np
+
+    from meshfree_lab.kernels import CubicSpline
+
+    d = ex.PAIR_31
+    k = CubicSpline(1)
+    gi = float(k.gradient(np.array([d["x"][0] - d["x"][1]]), d["h"])[0])
+    c = d["p"][0] / d["rho"][0] ** 2 + d["p"][1] / d["rho"][1] ** 2
+    ai, aj = -d["m"][1] * c * gi, d["m"][0] * c * gi
+    assert ex.check_pair_momentum(ai, aj)
+    assert math.isclose(d["m"][0] * ai + d["m"][1] * aj, 0.0, abs_tol=1e-15)
+    assert ex.check_pair_momentum(ai, ...) is False
+    _raises("∇_j W_ji = −∇_i W_ij", ex.check_pair_momentum, ai, -aj)
+    _raises("APART", ex.check_pair_momentum, -ai, -aj)
+    _raises("mass of the OTHER", ex.check_pair_momentum, -d["m"][0] * c * gi, d["m"][1] * c * gi)
+    _raises("symmetric pressure term", ex.check_pair_momentum,
+            -d["m"][1] * 2 * d["p"][0] / d["rho"][0] ** 2 * gi, d["m"][0] * 2 * d["p"][1] / d["rho"][1] ** 2 * gi)
+
+
+def _pi(v, eps=0.01, switch=True):
+    d = ex.PAIR_32
+    xij, vij, hb = d["x"][0] - d["x"][1], v[0] - v[1], d["h"]
+    if switch and vij * xij >= 0:
+        return 0.0
+    mu = hb * vij * xij / (xij**2 + eps * hb**2)
+    return (-d["alpha"] * 0.5 * sum(d["c"]) * mu + d["beta"] * mu**2) / (0.5 * sum(d["rho"]))
+
+
+def test_monaghan_viscosity_feedback():
+    d = ex.PAIR_32
+    right = _pi(d["v_approach"])
+    assert right > 0
+    assert ex.check_monaghan_viscosity(right, _pi(d["v_recede"]))
+    assert ex.check_monaghan_viscosity(..., 0.0) is False
+    _raises("only on approaching", ex.check_monaghan_viscosity, right, _pi(d["v_recede"], switch=False))
+    _raises("sign of μ", ex.check_monaghan_viscosity, _pi(d["v_recede"], switch=False), 0.0)  # μ with the wrong sign
+    _raises("regulariser", ex.check_monaghan_viscosity, _pi(d["v_approach"], eps=0.0), 0.0)
+
+
+def test_star_state_feedback():
+    from meshfree_lab.sph import riemann
+
+    d = ex.RIEMANN_33
+    p = riemann.star_state(d["left"], d["right"]).p
+    assert 0.6 < p < 0.61
+    assert ex.check_star_state(p, "shock", "rarefaction")
+    assert ex.check_star_state(..., "shock", "rarefaction") is False
+    _raises("Sod", ex.check_star_state, 0.30313, "shock", "rarefaction")
+    _raises("γ = 5/3", ex.check_star_state, riemann.star_state(d["left"], d["right"], 5 / 3).p, "shock", "rarefaction")
+    _raises("left wave is a shock", ex.check_star_state, p, "rarefaction", "rarefaction")
+    _raises("mean of the two pressures", ex.check_star_state, 0.55, "shock", "rarefaction")
+
+
+@pytest.fixture(scope="module")
+def square():
+    import numpy as np
+
+    from meshfree_lab import nodes as N
+    from meshfree_lab.mls import shape_functions
+
+    ns = N.box((0, 0), (1, 1), 0.1, interior="jittered", rng=1)
+    i = int(np.argmin(np.linalg.norm(ns.points - 0.5, axis=1)))
+    k = int(np.argmin(np.linalg.norm(ns.points - [1.0, 0.5], axis=1)))
+    D = shape_functions(ns.points, ns.points, 3 * ns.spacing, order=2)
+    return ns, i, k, D
+
+
+def test_interior_row_feedback(square):
+    ns, i, _, D = square
+    row = -(D[2, 0] + D[0, 2])[i]
+    assert ex.check_interior_row(row, ns, i)
+    assert ex.check_interior_row(row.toarray().ravel(), ns, i)
+    assert ex.check_interior_row(..., ns, i) is False
+    _raises("the sign", ex.check_interior_row, -row, ns, i)
+    _raises("Ψ\\^\\[0,0\\]", ex.check_interior_row, D[0, 0][i], ns, i)
+    _raises("both Ψ", ex.check_interior_row, -D[0, 2][i], ns, i)
+    _raises("scaled by ρ²", ex.check_interior_row, (3 * ns.spacing) ** 2 * row, ns, i)
+    with pytest.raises(ValueError, match="boundary node"):
+        ex.check_interior_row(row, ns, 0)
+
+
+def test_neumann_row_feedback(square):
+    ns, _, k, D = square
+    assert ns.labels[k] == "right"
+    row = ns.normals[k, 0] * D[1, 0][k] + ns.normals[k, 1] * D[0, 1][k]
+    assert ex.check_neumann_row(row, ns, k)
+    _raises("INWARD", ex.check_neumann_row, -row, ns, k)
+    _raises("tangential", ex.check_neumann_row, D[0, 1][k], ns, k)
+    _raises("Dirichlet row", ex.check_neumann_row, D[0, 0][k], ns, k)
+
+
+def test_support_threshold_feedback():
+    import numpy as np
+
+    from meshfree_lab import nodes as N
+    from meshfree_lab.mls import moment_condition
+
+    # the library agrees with the counting argument: singular just below 2Δx, regular just above
+    ns = N.box((0, 0), (1, 1), 0.1)
+    k = int(np.argmin(np.linalg.norm(ns.points - [0.5, 0.0], axis=1)))
+    below, above = (moment_condition(ns.points[k:k + 1], ns.points, rho)[0] for rho in (0.195, 0.21))
+    assert below > 1e15 and above < 1e8
+    assert ex.support_threshold((0.5, 0.0)) == 2.0
+    assert math.isclose(ex.support_threshold((0.5, 0.5)), math.sqrt(2))
+    assert ex.check_support_threshold(2.0) and ex.check_support_threshold(2.01)
+    assert ex.check_support_threshold(...) is False
+    _raises("two lines", ex.check_support_threshold, math.sqrt(2))
+    _raises("only 4 nodes", ex.check_support_threshold, 1.0)
+    _raises("default", ex.check_support_threshold, 3.0)
+
+
+def test_duct_feedback():
+    assert ex.check_obstacle_speedup(2.59)
+    assert ex.check_obstacle_speedup(...) is False
+    _raises("unbounded", ex.check_obstacle_speedup, 2.0)
+    _raises("inflow speed", ex.check_obstacle_speedup, 1.0)
+    _raises("the sign", ex.check_obstacle_speedup, -2.59)
+    assert ex.check_gap_mean(2.0)
+    _raises("PEAK", ex.check_gap_mean, 2.58)
+    _raises("width 0.5, not 1", ex.check_gap_mean, 1.0)
+    _raises("not 0.25", ex.check_gap_mean, 4.0)
