@@ -1,0 +1,194 @@
+"""MLS operators (meshfree_lab.mls) against pycompadre's GMLS: time from points to operators.
+
+Both sides build, on N uniform random points of the unit square (seeded), targets = sources,
+second-order stencils of the value, the gradient and the Laplacian:
+
+* ours: ``shape_functions(x, x, rho, order=2, derivatives=((0,0),(1,0),(0,1),(2,0),(0,2)),
+  method="fast")`` (Kim & Kim's fast derivatives, window (1 − r/ρ)⁴), five CSR operators;
+  the Laplacian operator is D₂₀ + D₀₂;
+* pycompadre: ``GMLS(2, 2, "QR", "STANDARD")`` with the power weight (1 − r/ε)⁴, neighbours
+  from its k-d tree (KNN search times an ε multiplier), targets ScalarPointEvaluation,
+  GradientOfScalarPointEvaluation, LaplacianOfScalarPointEvaluation.
+
+Support radii.  On random points a single radius leaves some points with fewer than the six
+neighbours a quadratic basis needs, so ours is chosen per node from the k-d tree as
+pycompadre's is: ρ_I = c · max(d₇(I), max{|x_I − x_i| : I among the 7 nearest of i}), d₇ the
+distance to the 7th nearest point (the point itself counted).  The second term makes every
+point seen by its 7 nearest nodes in our scatter convention (node I covers x if
+|x_I − x| < ρ_I).  c = 1.5 gives about 17 neighbours per point; pycompadre's ε multiplier is
+then calibrated (one untimed run) to the same mean neighbour count.  Both counts are printed.
+
+Timed ("points → operators"): the radius choice / k-d tree and neighbour search and the
+stencil weights, for both; then, separately, applying the Laplacian to one field.  Accuracy:
+the Laplacian of u = sin(πx) sin(πy) (exact −2π²u) on the points more than 0.1 from the
+boundary, max and RMS error, and the max error of the gradient there.
+
+    python benchmarks/bench_mls.py            # N = 1e4 and 1e5 (about a minute)
+    python benchmarks/bench_mls.py --quick    # N = 2000, one repeat (a few seconds)
+    python benchmarks/bench_mls.py --sizes 10000 30000 100000 300000
+"""
+
+import os
+
+os.environ["OPENBLAS_NUM_THREADS"] = "1"
+os.environ["OMP_NUM_THREADS"] = "1"
+
+import argparse  # noqa: E402
+import sys  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy.spatial import cKDTree  # noqa: E402
+
+from common import add_common_args, print_machine, print_table, time_call  # noqa: E402
+from meshfree_lab.mls import shape_functions  # noqa: E402
+
+ALPHAS = ((0, 0), (1, 0), (0, 1), (2, 0), (0, 2))
+ORDER = 2
+KNN = 7  # the point itself + 6 (a quadratic basis in 2D has 6 monomials)
+C_OURS = 1.5  # radius multiplier: about 17 neighbours per point
+WEIGHT_POWER = 4  # both windows are (1 - r/R)^4
+
+
+def points(n, seed=0):
+    """N uniform random points of the unit square, shape (N, 2)."""
+    return np.random.default_rng(seed).random((n, 2))
+
+
+def radii(x, c=C_OURS, k=KNN):
+    """Per-node support radii ρ_I (see the module docstring), shape (N,)."""
+    d, idx = cKDTree(x).query(x, k=k)
+    r = d[:, -1].copy()
+    np.maximum.at(r, idx.ravel(), d.ravel())  # I must reach every i that has I among its k nearest
+    return c * r
+
+
+def ours(x):
+    """Points → the five operators (dict α → CSR) and the Laplacian operator."""
+    ops = shape_functions(x, x, radii(x), order=ORDER, derivatives=ALPHAS, method="fast")
+    ops["lap"] = ops[(2, 0)] + ops[(0, 2)]
+    return ops
+
+
+def field(x):
+    """u, ∇u, Δu of u = sin(πx) sin(πy)."""
+    sx, sy = np.sin(np.pi * x[:, 0]), np.sin(np.pi * x[:, 1])
+    cx, cy = np.cos(np.pi * x[:, 0]), np.cos(np.pi * x[:, 1])
+    u = sx * sy
+    return u, np.pi * np.column_stack([cx * sy, sx * cy]), -2.0 * np.pi**2 * u
+
+
+def errors(x, lap, grad):
+    """(max, RMS) of the Laplacian error and max gradient error at points > 0.1 from the boundary."""
+    _, g_ex, lap_ex = field(x)
+    inner = np.all((x > 0.1) & (x < 0.9), axis=1)
+    e = lap[inner] - lap_ex[inner]
+    eg = np.abs(grad[inner] - g_ex[inner]).max()
+    return float(np.abs(e).max()), float(np.sqrt(np.mean(e**2))), float(eg)
+
+
+class Compadre:
+    """pycompadre's GMLS through its ParticleHelper (one Kokkos session for the whole run)."""
+
+    def __init__(self):
+        import pycompadre
+
+        self.pc = pycompadre
+        self.kokkos = pycompadre.KokkosParser()
+        T = pycompadre.TargetOperation
+        self.targets = (T.ScalarPointEvaluation, T.GradientOfScalarPointEvaluation,
+                        T.LaplacianOfScalarPointEvaluation)
+
+    def build(self, x, eps):
+        """Points → GMLS stencils (value, gradient, Laplacian); returns (gmls, helper)."""
+        pc = self.pc
+        gmls = pc.GMLS(ORDER, 2, "QR", "STANDARD")
+        gmls.setWeightingType("power")
+        gmls.setWeightingParameter(WEIGHT_POWER)
+        helper = pc.ParticleHelper(gmls)
+        helper.generateKDTree(x)
+        helper.generateNeighborListsFromKNNSearchAndSet(x, ORDER, 2, eps)
+        for t in self.targets:
+            gmls.addTargets(t)
+        gmls.generateAlphas(1, False)
+        return gmls, helper
+
+    def counts(self, helper, n):
+        nl = helper.getNeighborLists()
+        return np.array([nl.getNumberOfNeighbors(i) for i in range(n)])
+
+    def apply(self, helper, u):
+        T = self.pc.TargetOperation
+        lap = np.asarray(helper.applyStencil(u, T.LaplacianOfScalarPointEvaluation)).ravel()
+        grad = np.asarray(helper.applyStencil(u, T.GradientOfScalarPointEvaluation)).reshape(len(u), 2)
+        return lap, grad
+
+    def calibrate(self, x, target_mean, eps0=1.6):
+        """ε multiplier giving about ``target_mean`` neighbours (count ∝ ε², one correction)."""
+        eps = eps0
+        for _ in range(2):
+            _, helper = self.build(x, eps)
+            mean = self.counts(helper, len(x)).mean()
+            eps *= np.sqrt(target_mean / mean)
+        return float(eps)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_common_args(ap, "N = 2000")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000], help="numbers of points")
+    args = ap.parse_args(argv)
+    sizes = [2000] if args.quick else args.sizes
+    repeat = 1 if args.quick else args.repeat
+
+    print_machine("MLS operators (order 2): meshfree_lab.mls vs pycompadre GMLS", peers=("pycompadre",))
+    try:
+        peer = Compadre()
+    except Exception as exc:  # ImportError, or a Kokkos start-up failure
+        peer = None
+        print(f"pycompadre is not available ({type(exc).__name__}: {exc}); "
+              f"install it with `pip install pycompadre` (or the `bench` extra). Our side only.\n")
+
+    rows, verdicts = [], []
+    for n in sizes:
+        x = points(n)
+        u, _, _ = field(x)
+        t_ours = time_call(ours, x, repeat=repeat)
+        ops = t_ours.result
+        cnt = np.diff(ops[(0, 0)].indptr)
+        t_app = time_call(lambda: ops["lap"] @ u, repeat=max(repeat, 5))
+        lap = ops["lap"] @ u
+        grad = np.column_stack([ops[(1, 0)] @ u, ops[(0, 1)] @ u])
+        e_ours = errors(x, lap, grad)
+        rows.append(["meshfree_lab fast MLS", n, f"c={C_OURS}", cnt.mean(), int(cnt.min()), t_ours.min,
+                     t_ours.median, t_app.min, *e_ours, None])
+        if peer is not None:
+            eps = peer.calibrate(x, cnt.mean())
+            t_peer = time_call(peer.build, x, eps, repeat=repeat)
+            _, helper = t_peer.result
+            pc_cnt = peer.counts(helper, n)
+            t_papp = time_call(lambda: peer.apply(helper, u)[0], repeat=max(repeat, 5))
+            e_peer = errors(x, *peer.apply(helper, u))
+            ratio = t_peer.min / t_ours.min
+            rows.append(["pycompadre GMLS", n, f"eps={eps:.3f}", pc_cnt.mean(), int(pc_cnt.min()),
+                         t_peer.min, t_peer.median, t_papp.min, *e_peer, ratio])
+            faster = ratio > 1.0
+            accurate = e_ours[0] <= e_peer[0] and e_ours[1] <= e_peer[1]
+            verdicts.append(
+                f"N = {n}: ours {'faster' if faster else 'slower'} (pycompadre/ours time = {ratio:.2f}), "
+                f"Laplacian error max {e_ours[0]:.3g} vs {e_peer[0]:.3g}, RMS {e_ours[1]:.3g} vs "
+                f"{e_peer[1]:.3g} -> target {'MET' if faster and accurate else 'NOT met'}")
+    cols = [("method", ""), ("N", "d"), ("radius", ""), ("mean nbrs", ".1f"), ("min nbrs", "d"),
+            ("build min s", ".3f"), ("build med s", ".3f"), ("apply Δ s", ".2e"),
+            ("Δu max err", ".3e"), ("Δu RMS err", ".3e"), ("∇u max err", ".2e"),
+            ("time ratio peer/ours", ".2f")]
+    print_table(cols, rows, title=f"points → value/gradient/Laplacian operators, {repeat} repeat(s), "
+                                  "errors at points > 0.1 from the boundary")
+    if peer is None:
+        print("target (faster than pycompadre at equal or better accuracy): not evaluated, peer missing")
+    for v in verdicts:
+        print(v)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

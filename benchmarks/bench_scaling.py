@@ -1,0 +1,179 @@
+"""Scaling with the number of nodes N: neighbour search, MLS assembly, collocation solve.
+
+Each (stage, N) runs in a fresh subprocess, so that its peak memory is its own: the
+script reports the growth of the peak resident set (``resource.getrusage`` maxrss) from
+the moment the inputs exist to the end of the stage, and the wall time (min and median
+of the repeats; the peak is that of the first repeat).  The fitted exponent p of
+time ≈ C Nᵖ (least squares in log–log) is printed for each stage, over all sizes and
+over N ≥ 10⁴ (where fixed Python overheads no longer matter).
+
+Stages
+* ``search``: ``meshfree_lab.neighbors.find_pairs(x, x, R)`` on N uniform random points of
+  the unit square, R = √(17/(πN)) (about 17 neighbours per point).
+* ``assembly``: ``meshfree_lab.mls.shape_functions(x, x, rho, order=2,
+  derivatives=((0,0),(1,0),(0,1),(2,0),(0,2)), method="fast")`` on the same points with the
+  per-node radii of bench_mls.py (about 17 neighbours; the radius choice is not timed).
+* ``solve``: ``meshfree_lab.collocation.solve_poisson`` of −Δu = 2π² sin(πx) sin(πy),
+  u = 0 on the boundary, on ``meshfree_lab.nodes.box`` lattice nodes (m = 2, default
+  ρ = 3Δx, sparse LU), split into assembly and LU solve; the max nodal error is printed.
+
+    python benchmarks/bench_scaling.py            # search/assembly to 1e6, solve to 2.5e5
+    python benchmarks/bench_scaling.py --quick    # N = 1e3 and 4e3 (a few seconds)
+    python benchmarks/bench_scaling.py --max-n 1e5 --max-solve-n 4e4
+"""
+
+import os
+
+os.environ["OPENBLAS_NUM_THREADS"] = "1"
+os.environ["OMP_NUM_THREADS"] = "1"
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import resource  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from common import add_common_args, fit_exponent, print_machine, print_table  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SIZES = (1_000, 4_000, 10_000, 40_000, 100_000, 250_000, 1_000_000)
+
+
+def _maxrss_mb():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
+
+
+def worker(stage, n, repeat):
+    """Run one stage at one size in this process; returns a dict (printed as JSON)."""
+    import bench_mls
+    from meshfree_lab.neighbors import find_pairs
+
+    out = {"stage": stage, "n": n}
+    if stage in ("search", "assembly"):
+        x = bench_mls.points(n)
+        if stage == "search":
+            radius = np.sqrt(17.0 / (np.pi * n))
+
+            def fn():
+                return find_pairs(x, x, radius)
+        else:
+            from meshfree_lab.mls import shape_functions
+
+            rho = bench_mls.radii(x)
+
+            def fn():
+                return shape_functions(x, x, rho, order=2, derivatives=bench_mls.ALPHAS, method="fast")
+    elif stage == "solve":
+        from meshfree_lab.collocation import solve_poisson
+        from meshfree_lab.nodes import box
+
+        nodes = box((0.0, 0.0), (1.0, 1.0), 1.0 / (np.sqrt(n) - 1.0))
+        out["n"] = len(nodes.points)
+
+        def f(p):
+            return 2.0 * np.pi**2 * np.sin(np.pi * p[:, 0]) * np.sin(np.pi * p[:, 1])
+
+        def fn():
+            return solve_poisson(nodes, f, dirichlet=0.0, order=2)
+    else:
+        raise ValueError(f"unknown stage {stage!r}")
+    base = _maxrss_mb()
+    times, res = [], None
+    for k in range(repeat):
+        res = None  # free the previous result before the next repeat
+        t0 = time.perf_counter()
+        res = fn()
+        times.append(time.perf_counter() - t0)
+        if k == 0:
+            out["peak_mb"] = _maxrss_mb() - base
+    out["times"] = times
+    if stage == "search":
+        out["pairs"] = len(res)
+    elif stage == "assembly":
+        out["pairs"] = int(res[(0, 0)].nnz)
+    else:
+        p = nodes.points
+        u_ex = np.sin(np.pi * p[:, 0]) * np.sin(np.pi * p[:, 1])
+        out["error"] = float(np.max(np.abs(res.u(p) - u_ex)))
+        out["assembly"] = res.timings["shape_functions+assembly"]
+        out["lu"] = res.timings["solve"]
+        out["pairs"] = int(res.system.matrix.nnz)
+    return out
+
+
+def run_one(stage, n, repeat, timeout):
+    cmd = [sys.executable, os.path.abspath(__file__), "--worker", stage, str(n), "--repeat", str(repeat)]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=HERE)
+    except subprocess.TimeoutExpired:
+        return {"stage": stage, "n": n, "failed": f"timed out after {timeout:.0f} s"}
+    if proc.returncode != 0:
+        last = (proc.stderr.strip().splitlines() or ["?"])[-1]
+        return {"stage": stage, "n": n, "failed": last[:120]}
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_common_args(ap, "N = 1e3 and 4e3")
+    ap.add_argument("--max-n", type=float, default=1e6, help="largest N of search and assembly (default 1e6)")
+    ap.add_argument("--max-solve-n", type=float, default=2.5e5, help="largest N of the solve (default 2.5e5)")
+    ap.add_argument("--timeout", type=float, default=600.0, help="seconds per (stage, N) subprocess")
+    ap.add_argument("--worker", nargs=2, metavar=("STAGE", "N"), help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.worker:
+        print(json.dumps(worker(args.worker[0], int(args.worker[1]), args.repeat)))
+        return 0
+
+    if args.quick:
+        plan = {s: [1_000, 4_000] for s in ("search", "assembly", "solve")}
+        repeat = 1
+    else:
+        repeat = args.repeat
+        plan = {"search": [n for n in SIZES if n <= args.max_n],
+                "assembly": [n for n in SIZES if n <= args.max_n],
+                "solve": [n for n in SIZES if n <= args.max_solve_n]}
+    print_machine("Scaling of neighbour search, MLS assembly and collocation solve")
+    rows, fits = [], []
+    for stage, sizes in plan.items():
+        done = []
+        for n in sizes:
+            r = run_one(stage, n, 1 if (n >= 250_000 and not args.quick) else repeat, args.timeout)
+            if "failed" in r:
+                rows.append([stage, r["n"], None, None, None, None, None, None, r["failed"]])
+                print(f"  {stage} N = {n}: {r['failed']}; larger sizes skipped", flush=True)
+                break
+            t = np.array(r["times"])
+            extra = (f"assembly {r['assembly']:.2f} s + LU {r['lu']:.2f} s, max err {r['error']:.2e}"
+                     if stage == "solve" else "")
+            rows.append([stage, r["n"], r["pairs"], float(t.min()), float(np.median(t)),
+                         float(t.min()) / r["n"] * 1e6, r["peak_mb"], r["peak_mb"] * 1e6 / r["n"] / 1024,
+                         extra])
+            done.append(r)
+            print(f"  {stage} N = {r['n']}: {t.min():.3f} s, peak +{r['peak_mb']:.0f} MB", flush=True)
+        if len(done) >= 2:
+            n = [d["n"] for d in done]
+            tm = [min(d["times"]) for d in done]
+            mem = [max(d["peak_mb"], 1e-3) for d in done]
+            big = [i for i, v in enumerate(n) if v >= 10_000]
+            fit_big = fit_exponent([n[i] for i in big], [tm[i] for i in big]) if len(big) >= 2 else None
+            fits.append([stage, f"{n[0]:.0e}–{n[-1]:.0e}", fit_exponent(n, tm), fit_big,
+                         fit_exponent(n, mem)])
+            if stage == "solve":
+                fits.append(["  solve: assembly part", "", fit_exponent(n, [d["assembly"] for d in done]),
+                             None, None])
+                fits.append(["  solve: LU part", "", fit_exponent(n, [d["lu"] for d in done]), None, None])
+    print()
+    cols = [("stage", ""), ("N", "d"), ("pairs / nnz", "d"), ("min s", ".3f"), ("median s", ".3f"),
+            ("µs per node", ".2f"), ("peak +MB", ".1f"), ("kB per node", ".2f"), ("notes", "")]
+    print_table(cols, rows, title=f"time (min/median of {repeat}; one run at N >= 2.5e5) and peak RSS growth")
+    print_table([("stage", ""), ("N range", ""), ("time exponent", ".2f"), ("exp. N>=1e4", ".2f"),
+                 ("memory exponent", ".2f")], fits, title="fitted exponents p of time ≈ C N^p")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,212 @@
+"""Shared helpers of the benchmark scripts: the machine table, timing, result tables, fits.
+
+Every script prints, before its figures, the date, the CPU, the number of cores, the
+Python, NumPy and SciPy versions, the BLAS that NumPy runs (through threadpoolctl when it
+is installed) and the versions of the peers it compares with, so that a table pasted
+anywhere carries the conditions it was measured under.
+
+Import this module only after the script has set ``OPENBLAS_NUM_THREADS`` and
+``OMP_NUM_THREADS`` (it imports NumPy).
+"""
+
+from __future__ import annotations
+
+import datetime
+import importlib.metadata
+import os
+import platform
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "Timing",
+    "add_common_args",
+    "cpu_model",
+    "fit_exponent",
+    "machine_rows",
+    "print_machine",
+    "print_table",
+    "time_call",
+    "version_of",
+]
+
+# OpenBLAS and OpenMP variables worth stating: they change which kernel runs and how many threads
+_ENV_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")
+
+
+def cpu_model():
+    """The processor's name from /proc/cpuinfo ("model name"), or platform.processor()."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def version_of(distribution):
+    """Installed version of a distribution (e.g. ``"scikit-fem"``), or None when absent."""
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
+def _blas():
+    """One line per BLAS/OpenMP library loaded so far: ``name version (kernel, threads)``."""
+    try:
+        import threadpoolctl
+    except ImportError:
+        return ["threadpoolctl not installed (kernel not reported)"]
+    import scipy.linalg  # noqa: F401  (load SciPy's BLAS too, so both are listed)
+
+    out = []
+    for lib in threadpoolctl.threadpool_info():
+        name = lib.get("internal_api", lib.get("prefix", "?"))
+        arch = lib.get("architecture", "-")
+        where = os.path.basename(os.path.dirname(lib.get("filepath", "")))
+        out.append(f"{name} {lib.get('version', '?')} ({arch} kernel, {lib.get('num_threads')} "
+                   f"thread(s), {where})")
+    return out or ["no BLAS library loaded"]
+
+
+def machine_rows(peers=()):
+    """(label, value) rows describing the machine, the software and the peers.
+
+    Parameters
+    ----------
+    peers : sequence of str
+        Distribution names of the peer packages (missing ones are reported as such).
+    """
+    import scipy
+
+    cores = os.cpu_count()
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        usable = cores
+    rows = [
+        ("date", datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")),
+        ("cpu", cpu_model()),
+        ("cores", f"{cores} ({usable} usable by this process)"),
+        ("os", f"{platform.system()} {platform.release()} {platform.machine()}"),
+        ("python", sys.version.split()[0]),
+        ("numpy", np.__version__),
+        ("scipy", scipy.__version__),
+        ("meshfree-lab", version_of("meshfree-lab") or "source tree"),
+    ]
+    for lib in _blas():
+        rows.append(("blas", lib))
+    env = ", ".join(f"{k}={os.environ[k]}" for k in _ENV_VARS if k in os.environ)
+    rows.append(("environment", env or "no thread/kernel variables set"))
+    for name in peers:
+        v = version_of(name)
+        rows.append((name, v if v else "not installed"))
+    return rows
+
+
+def print_machine(title, peers=()):
+    """Print the benchmark's title and the machine/version table."""
+    print(f"# {title}")
+    rows = machine_rows(peers)
+    width = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"  {k:<{width}}  {v}")
+    print(flush=True)
+
+
+@dataclass
+class Timing:
+    """Wall times of repeated calls (seconds) and the last call's result."""
+
+    times: list
+    result: object = None
+
+    @property
+    def min(self):
+        return min(self.times)
+
+    @property
+    def median(self):
+        return statistics.median(self.times)
+
+    def __str__(self):
+        return f"min {self.min:.4g} s, median {self.median:.4g} s of {len(self.times)}"
+
+
+def time_call(fn, *args, repeat=3, **kwargs):
+    """Call ``fn(*args, **kwargs)`` ``repeat`` times and return a :class:`Timing`.
+
+    The minimum is the figure least disturbed by the other load of the machine; the median
+    says how steady the runs were.  The result of the last call is kept.
+    """
+    if repeat < 1:
+        raise ValueError(f"repeat must be >= 1 (got {repeat})")
+    times, result = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn(*args, **kwargs)
+        times.append(time.perf_counter() - t0)
+    return Timing(times, result)
+
+
+def _fmt(value, spec):
+    if value is None:
+        return "—"
+    if isinstance(value, str):
+        return value
+    return format(value, spec) if spec else str(value)
+
+
+def print_table(columns, rows, title=None):
+    """Print an aligned table.
+
+    Parameters
+    ----------
+    columns : sequence of (header, format spec)
+        e.g. ``[("N", "d"), ("time s", ".3f")]``; a spec of "" prints ``str(value)``;
+        None values print as an em dash.
+    rows : sequence of sequence
+        One value per column.
+    title : str, optional
+        Printed above the table.
+    """
+    cells = [[_fmt(v, spec) for v, (_, spec) in zip(row, columns)] for row in rows]
+    widths = [max([len(h)] + [len(r[c]) for r in cells]) for c, (h, _) in enumerate(columns)]
+    if title:
+        print(title)
+    first = True
+    line = []
+    for (h, _), w in zip(columns, widths):
+        line.append(f"{h:<{w}}" if first else f"{h:>{w}}")
+        first = False
+    print("  ".join(line))
+    print("  ".join("-" * w for w in widths))
+    for r in cells:
+        print("  ".join(f"{v:<{w}}" if c == 0 else f"{v:>{w}}" for c, (v, w) in enumerate(zip(r, widths))))
+    print(flush=True)
+
+
+def fit_exponent(n, values):
+    """Least-squares exponent p of values ≈ C nᵖ (log–log slope); NaN with fewer than 2 points."""
+    n = np.asarray(n, dtype=float)
+    v = np.asarray(values, dtype=float)
+    ok = (n > 0) & (v > 0) & np.isfinite(v)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(np.log(n[ok]), np.log(v[ok]), 1)[0])
+
+
+def add_common_args(parser, sizes_help):
+    """Add ``--quick`` (tiny sizes, for the smoke test) and ``--repeat`` to an ArgumentParser."""
+    parser.add_argument("--quick", action="store_true",
+                        help=f"tiny sizes, a few seconds (the smoke test uses it); {sizes_help}")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="timed repeats per measurement; min and median are reported (default 3)")
+    return parser
