@@ -99,6 +99,11 @@ class Kernel:
         """C as ``(Fraction, power_of_pi)``: C = fraction · π**power."""
         return self._constants[self.dim]
 
+    @property
+    def slope_at_origin(self):
+        """f'(0⁺): zero for kernels smooth at the origin, −j for the Kim–Kim window (a kink)."""
+        return float(np.asarray(self._df(np.zeros(1)))[0])
+
     def profile(self, q):
         """Dimensionless profile f(q), same shape as ``q`` (q = r/h >= 0)."""
         q = _as_finite("q", q)

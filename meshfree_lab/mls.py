@@ -129,7 +129,11 @@ def basis_exponents(dim, order):
     -------
     ndarray of int, shape (k, dim)
     """
-    dim, order = _check_dim(dim), _check_order(order)
+    return _exponents(_check_dim(dim), _check_order(order))
+
+
+def _exponents(dim, order):
+    """``basis_exponents`` without the public order cap (the moments need degree 2m)."""
     out = []
     for deg in range(order + 1):
         layer = [c for c in itertools.product(range(deg, -1, -1), repeat=dim) if sum(c) == deg]
@@ -316,7 +320,7 @@ def _prepare(x_eval, nodes, rho, order, window, *, check_counts=True, node_weigh
         for _ in range(2 * order):
             col.append(col[-1] * x_d if len(col) > 1 else x_d)
         powers.append(col)
-    exps2 = basis_exponents(dim, 2 * order)
+    exps2 = _exponents(dim, 2 * order)
     lookup = {tuple(e): g for g, e in enumerate(exps2.tolist())}
     sum_index = np.array([[lookup[tuple(a + b)] for b in exps] for a in exps], dtype=np.int64)
     phi = window(pairs.r, rho_pair)
@@ -569,7 +573,7 @@ def _window_derivatives(ctx, need_second):
     r, rho = pairs.r, ctx.rho_pair
     at_node = r <= 1e-14 * rho
     if np.any(at_node):
-        slope0 = float(np.asarray(w._df(np.zeros(1)))[0])  # profile slope f'(0), q = r/ρ
+        slope0 = w.slope_at_origin  # profile slope f'(0), q = r/ρ
         if slope0 != 0.0:
             p = int(np.flatnonzero(at_node)[0])
             raise ValueError(
