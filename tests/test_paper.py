@@ -79,3 +79,8 @@ def test_reference_list_transcription():
     assert 24 in refs.REFERENCE_LIST and refs.REFERENCE_LIST[24][2] is None  # the merged entry
     for r in paper.records(prefix="ref:"):
         assert r.verdict != "todo" and r.evidence, r.id
+
+
+def test_every_erratum_says_why_it_matters():
+    missing = [r.id for r in paper.records(verdict="erratum") if not r.impact]
+    assert not missing, f"errata without an impact statement: {missing}"

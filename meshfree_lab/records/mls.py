@@ -11,6 +11,7 @@ RECORDS = (
         implementation="meshfree_lab.mls.polynomial_basis",
         test=f"{T}::test_basis_exponents_and_size",
         notebook=NB, verdict="erratum",
+        impact="An implementation sized by the printed 'm coefficients' allocates m unknowns instead of (n+m)!/(n!m!) and cannot represent the basis.",
         paper_says="u^h(x, x̄) ≅ Σ_{i=0}^m P_i((x − x̄)/ρ) a_i(x̄, ρ) = Pᵀ A, with A = {a_1, …, a_m}ᵀ "
                    "and P = {P_1, …, P_m}ᵀ, P_i ∈ C^m.",
         correct="The fit itself is right, but the vectors have k = (n+m)!/(n! m!) entries, one per "
@@ -24,6 +25,7 @@ RECORDS = (
         implementation="meshfree_lab.mls.moment_matrices",
         test=f"{T}::test_printed_moment_matrix_is_rank_one",
         notebook=NB, verdict="erratum",
+        impact='Evaluating P at the free point x instead of at the node makes M a rank-one matrix: the normal equations are singular for every node set.',
         paper_says="A(x̄, ρ) = M⁻¹(x̄) Σ_I^m P((x − x̄)/ρ) u(x_I) Φ_ρ(x̄ − x_I) w_I and "
                    "M(x) = Σ_I^m P((x − x̄)/ρ) Pᵀ((x − x̄)/ρ) Φ_ρ(x̄ − x_I) w_I (the residual also "
                    "evaluates P at x).",
@@ -42,6 +44,7 @@ RECORDS = (
         implementation="meshfree_lab.mls.moment_condition",
         test=f"{T}::test_moment_matrix_semidefinite_and_unisolvence",
         notebook=NB, verdict="erratum",
+        impact='M can be singular for perfectly valid-looking nodes (an edge node of a lattice with a tight support, nodes on a circle for m = 2); a code that trusts the claim divides by zero at boundary nodes. Check neighbour counts and the condition number.',
         paper_says="The window Φ_ρ is symmetric, so M is symmetric, and one sees that it is positive "
                    "definite, so M is invertible.",
         correct="M = Vᵀ W V (V the Vandermonde matrix of the neighbours, W = diag(Φ_I w_I) ≥ 0) is "
@@ -79,6 +82,7 @@ RECORDS = (
         implementation="meshfree_lab.mls.shape_functions",
         test=f"{T}::test_shift_sign_of_fast_formula",
         notebook=NB, verdict="erratum",
+        impact='Copying the typo Φ_ρ(dX_I − X) evaluates the window at the wrong point; and mixing the shift X − X_I of section 3.1 with the formula flips the sign of every odd derivative.',
         paper_says="Ψ_I^[a](X) ≡ (α!/ρ^|α|) e_aᵀ M⁻¹(X) P_m((X_I − X)/ρ) Φ_ρ(dX_I − X).",
         correct="Φ_ρ(X_I − X) (the \"d\" is a typo; a and α are the same multi-index). The sign is "
                 "right as printed: with the shift X_I − X the coefficient of ξ^α is "
@@ -139,6 +143,7 @@ RECORDS = (
         implementation="meshfree_lab.mls.shape_functions",
         test=f"{T}::test_printed_2d_vector_entries",
         notebook=NB, verdict="erratum",
+        impact='With the printed entries (x_I − x)²/ρ and the inverted fractions, the second-derivative shape functions are off by factors of 10³–10⁶: a collocation code built from the printed vector does not converge.',
         paper_says="Right-hand vector (1, (x_I − x)/ρ, (y_I − y)/ρ, (x_I − x)²/ρ, ρ/((x_I − x)(y_I − y)), "
                    "ρ/(y_I − y)²).",
         correct="(1, (x_I − x)/ρ, (y_I − y)/ρ, (x_I − x)²/ρ², (x_I − x)(y_I − y)/ρ², (y_I − y)²/ρ²) = "

@@ -70,9 +70,14 @@ CITATIONS = (
 )
 
 
+_IMPACT = ("A reader who follows the citation to check a formula finds a different work, or "
+           "cannot locate the entry at all; the corrected reference is the one to read.")
+
+
 def _ref(rid, statement, paper_says, correct, evidence, verdict="erratum"):
     return Record(rid, "references", statement, implementation=IMPL, test=TEST, notebook=NB,
-                  verdict=verdict, paper_says=paper_says, correct=correct, evidence=evidence)
+                  verdict=verdict, paper_says=paper_says, correct=correct, evidence=evidence,
+                  impact=_IMPACT if verdict == "erratum" else "")
 
 
 RECORDS = (

@@ -28,6 +28,7 @@ RECORDS = (
         test=f"{T1}::test_eq4_sign",
         notebook=NB,
         verdict="erratum",
+        impact='Coded as printed with ∇ taken at the evaluation point, every SPH gradient points the wrong way: pressure forces attract, and a diffusion solver becomes anti-diffusive.',
         paper_says="⟨∇f(x)⟩_{x=xᵢ} ≅ −Σⱼ (mⱼ/ρⱼ) f(xⱼ) ∇Φ(|xᵢ − xⱼ|/h)|_{x=xᵢ}",
         correct="⟨∇f(xᵢ)⟩ = +Σⱼ (mⱼ/ρⱼ) f(xⱼ) ∇ᵢWᵢⱼ with ∇ acting on the evaluation point xᵢ "
                 "(the reading fixed by '|_{x=xᵢ}' and by the paper's own ∇Φᵢⱼ = "
@@ -71,6 +72,7 @@ RECORDS = (
         test=f"{T2}::test_truncation_random_monte_carlo",
         notebook=NB,
         verdict="erratum",
+        impact='Refining the smoothing length on random particles does not reduce the quadrature noise: with h ∝ Δx it stays O(1). Accuracy needs more neighbours per support (N hⁿ → ∞), not a smaller h.',
         paper_says="the truncation error of the Monte Carlo estimate for randomly placed particles is √h",
         correct="Monte Carlo, yes: std ε_T = sqrt((|Ω|∫f²W² − ⟨f⟩²)/N) ≈ |f| sqrt(c_W/(N hⁿ)), "
                 "i.e. N^(-1/2) at fixed smoothing length h (= Δx^(n/2); √Δx only in 1D), growing "
@@ -90,6 +92,7 @@ RECORDS = (
         test=f"{T2}::test_truncation_halton_2d_beats_monte_carlo",
         notebook=NB,
         verdict="erratum",
+        impact='Low-discrepancy particles help only at fixed h (the error then falls almost like 1/N); shrinking h at fixed N makes the error grow, so the printed rate in h cannot guide a refinement study.',
         paper_says="Niederreiter: for irregular but evenly distributed particles the truncation error "
                    "is of order h|log h|^(n−1)",
         correct="Koksma–Hlawka: |ε_T| ≤ V_HK(fW) D*_N with D*_N = O((log N)^n/N) (O((log N)^(n−1)/N) "

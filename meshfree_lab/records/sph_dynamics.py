@@ -23,6 +23,7 @@ RECORDS = (
         implementation="meshfree_lab.sph.equations.continuity_rate",
         test=f"{T}::test_continuity_eq6_sign_printed_vs_corrected",
         notebook=NB, verdict="erratum",
+        impact='With the printed sign, compression lowers the density: the continuity equation runs backwards and a shock tube blows up within a few steps.',
         paper_says="dρᵢ/dt = ρᵢ Σⱼ (mⱼ/ρⱼ)(Uⱼ − Uᵢ)·∇Φᵢⱼ with ∇Φᵢⱼ = ∇Φ(|x − xⱼ|/hⱼ)|ₓ₌ₓᵢ",
         correct="dρᵢ/dt = ρᵢ Σⱼ (mⱼ/ρⱼ)(Uᵢ − Uⱼ)·∇ᵢWᵢⱼ (= −ρᵢ⟨∇·U⟩ᵢ); the printed form holds only "
                 "if ∇ acts on xⱼ, which would in turn flip the signs of (8) and (10)",
@@ -91,6 +92,7 @@ RECORDS = (
         implementation="meshfree_lab.sph.equations.energy_rate",
         test=f"{T}::test_energy_pairing_half_conserves_full_drifts",
         notebook=NB, verdict="erratum",
+        impact='Adding the full Π_ij to the energy equation while the momentum equation has it too counts the shock heating twice: total energy grows by about 0.6 % per Sod run, independent of the time step.',
         paper_says="dEᵢ/dt = −Σⱼ mⱼ (Uⱼ − Uᵢ)·(σᵢ/ρᵢ² + Πᵢⱼ J)·∇Φᵢⱼ, J undefined, cited to [10]",
         correct="dEᵢ/dt = Σⱼ mⱼ (pᵢ/ρᵢ² + ½Πᵢⱼ)(Uᵢ − Uⱼ)·∇ᵢWᵢⱼ (J read as I; the factor ½ is needed when "
                 "(8') carries the full Πᵢⱼ), Monaghan 1992",
