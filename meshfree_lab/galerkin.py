@@ -308,7 +308,7 @@ class EFGSolution:
         grad_exact : callable, points (Q, 2) → (Q, 2)
         quadrature_order : int, optional
             Gauss points per direction on cells of the solution's cell size
-            (default: the solve's order + 2).
+            (default: the solve's order + 1).
         rule : QuadratureRule, optional
             Use this rule instead.
 
@@ -318,7 +318,7 @@ class EFGSolution:
             ‖u − u^h‖_L2(Ω) and ‖∇u − ∇u^h‖_L2(Ω).
         """
         if rule is None:
-            q = self.quadrature_order + 2 if quadrature_order is None else quadrature_order
+            q = self.quadrature_order + 1 if quadrature_order is None else quadrature_order
             rule = self.domain.interior_rule(self.cell_size, q)
         s = self.shape(rule.points)
         e0 = _evaluate(u_exact, rule.points, "u_exact") - s[VALUE] @ self.coefficients
