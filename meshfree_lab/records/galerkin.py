@@ -62,6 +62,9 @@ RECORDS = (
                  "Σ_J v_J r_J = 0, the printed Σ_J v_J r_J v_J differs; the 2×2 Petrov–Galerkin K is "
                  "not symmetric. EFG Petrov–Galerkin (Wendland C², 2h test vs quartic 2.5h trial) "
                  "converges at L2 2.18 / H1 1.06 with relative asymmetry 6.5e-2.",
+        impact="Read literally (v_J twice) the residual is quadratic in v; read as a product "
+               "A(Ψ_I Φ_J) it is not a bilinear form at all. A Petrov–Galerkin code that assembles "
+               "[A(Ψ_I, Φ_J)] with I as the row index solves with the transposed matrix.",
     ),
     Record(
         "claim:no-kronecker-delta", "3",
@@ -122,5 +125,8 @@ RECORDS = (
                  "derivatives (h = 1/16, 8×8 Gauss); Bubnov–Galerkin with fast gradients, m = 1: "
                  "L2 rate 1.22, H1 rate 0.51, H1 error 0.18 at h = 1/32 (exact: 0.0059); m = 2 "
                  "diverges in H1.",
+        impact="Replacing ∇Ψ by the cheap fast derivatives in an EFG code gives a solution that "
+               "looks plausible but does not converge (H1 error 30× larger at h = 1/32 and not "
+               "decreasing): the fast derivatives belong to collocation.",
     ),
 )
