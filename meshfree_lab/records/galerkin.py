@@ -53,7 +53,6 @@ RECORDS = (
         implementation="meshfree_lab.galerkin.stiffness",
         test=T + "test_stiffness_symmetric_and_matches_weak_form",
         notebook=NB, verdict="erratum",
-        impact='Read literally (v_J twice, A(Ψ_I Φ_J) as a product), the system cannot be assembled; the right reading also fixes the index order K[J, I] = A(Ψ_I, Φ_J), which matters for Petrov–Galerkin, where K is not symmetric.',
         paper_says="Σ_I Σ_J A(Ψ_I Φ_J) u_I v_J = Σ_J ⟨f, Φ_J⟩ v_J, i.e. "
                    "Σ_J v_J (Σ_I A(Ψ_I Φ_J) u_I − ⟨f, Φ_J⟩) v_J = 0.",
         correct="Σ_J v_J (Σ_I A(Ψ_I, Φ_J) u_I − ⟨f, Φ_J⟩) = 0 for all v_J (v_J once, A with two "
@@ -118,7 +117,6 @@ RECORDS = (
         implementation="meshfree_lab.galerkin.solve",
         test=T + "test_fast_derivatives_fail_in_the_weak_form",
         notebook=NB, verdict="erratum",
-        impact='Using the fast Ψ^[α] as ∇Ψ in a Galerkin code breaks the integration constraint: the method fails the patch test and converges at half the expected H1 rate. Use exact derivatives in weak forms.',
         paper_says="이 방법은 선점법과 Galerkin 방법에 모두 쓰일 수 있다 (usable in both collocation and Galerkin).",
         correct="Not as a drop-in replacement of ∇Ψ_I in the weak form (14): Ψ^[1,0] is not ∂Ψ/∂x, "
                 "the integration constraint ∫Ψ_I,x dΩ = ∮Ψ_I n_x dΓ fails, and the Galerkin solution "
