@@ -251,6 +251,7 @@ def _image_checks(page, selector):
     images = page.query_selector_all(selector)
     bad = []
     for k, img in enumerate(images):
+        img.scroll_into_view_if_needed()  # off-screen cells may not be laid out
         st = img.evaluate(_IMAGE_STATS)
         if not st["w"] or not st["h"]:
             bad.append(f"image {k} did not load (naturalWidth {st['w']})")
@@ -430,7 +431,11 @@ def lab(browser, tmp_path_factory):
     cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser",
            "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={port}", "--ServerApp.port_retries=0",
            f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}",
-           "--LabApp.news_url=None", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
+           # nothing leaves the machine: no news feed, no update check, no extension index
+           "--LabApp.news_url=None", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+           "--LabApp.extension_manager=readonly"]
+    if hasattr(os, "geteuid") and os.geteuid() == 0:  # CI runs as root
+        cmd.append("--allow-root")
     log = open(tmp / "lab.log", "w")
     proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=root,
                             start_new_session=True)
@@ -474,6 +479,15 @@ def lab(browser, tmp_path_factory):
         log.close()
 
 
+def _kernel_idle(lab, notebook):
+    req = urllib.request.Request(f"{lab['base']}/api/sessions",
+                                 headers={"Authorization": f"token {lab['token']}"})
+    with urllib.request.urlopen(req, timeout=5) as r:
+        sessions = json.load(r)
+    return any(s.get("path", "").endswith(notebook) and s.get("kernel")
+               and s["kernel"].get("execution_state") == "idle" for s in sessions)
+
+
 def _run_all_in_lab(browser, lab, notebook, timeout_s=120):
     """Open a notebook in JupyterLab, Run → Run All Cells, wait for the kernel to be idle."""
     t = Tab(browser, lab["base"])
@@ -482,23 +496,43 @@ def _run_all_in_lab(browser, lab, notebook, timeout_s=120):
     page.goto(f"{lab['base']}/lab/tree/{notebook}?token={lab['token']}", wait_until="load")
     panel = page.locator(".jp-NotebookPanel:not(.lm-mod-hidden)")
     panel.locator(".jp-CodeCell").first.wait_for()
-    # the kernel has started when the toolbar's indicator says idle
-    page.wait_for_selector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook-ExecutionIndicator[data-status="idle"]')
+    # wait until the kernel of this notebook's session is up (server side) and the UI shows it
+    # idle: Run All before that makes JupyterLab ask which kernel to start
+    deadline = time.monotonic() + 60
+    while not _kernel_idle(lab, notebook):
+        if time.monotonic() > deadline:
+            t.close()
+            pytest.fail(f"{notebook}: no idle kernel after 60 s\n{lab['log']()}", pytrace=False)
+        page.wait_for_timeout(250)
+    page.wait_for_function("() => (document.querySelector('#jp-main-statusbar') || {}).textContent"
+                           "?.includes('| Idle')")
     page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).click()
     page.locator(".lm-Menu-itemLabel", has_text=re.compile(r"^Run All Cells$")).click()
     n_code = sum(1 for c in nbformat.read(lab["root"] / notebook, 4).cells if c.cell_type == "code")
-    page.wait_for_function(
-        """(n) => {
-          const panel = document.querySelector(".jp-NotebookPanel:not(.lm-mod-hidden)");
-          if (!panel) return false;
-          const prompts = [...panel.querySelectorAll(".jp-CodeCell .jp-InputPrompt")].map(p => p.textContent.trim());
-          const ind = panel.querySelector(".jp-Notebook-ExecutionIndicator");
-          const erred = panel.querySelector('.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.stderr"]');
-          const done = prompts.length === n && !prompts.some(p => p === "[*]:");
-          const ran = prompts.filter(p => /^\\[\\d+\\]:$/.test(p)).length;
-          return done && ind && ind.dataset.status === "idle" && (ran === n || (erred && ran >= 1));
-        }""",
-        arg=n_code, timeout=timeout_s * 1000, polling=250)
+    state = """() => {
+      const panel = document.querySelector(".jp-NotebookPanel:not(.lm-mod-hidden)");
+      if (!panel) return {prompts: [], status: null, erred: false};
+      const ind = panel.querySelector(".jp-Notebook-ExecutionIndicator");
+      return {prompts: [...panel.querySelectorAll(".jp-CodeCell .jp-InputPrompt")].map(p => p.textContent.trim()),
+              status: ind ? ind.dataset.status : null,
+              erred: !!panel.querySelector('.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.stderr"]')};
+    }"""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        st = page.evaluate(state)
+        ran = sum(1 for p in st["prompts"] if re.fullmatch(r"\[\d+\]:", p))
+        busy = any(p == "[*]:" for p in st["prompts"])
+        # finished: the kernel is idle and every cell ran, or it stopped at an error
+        if st["status"] == "idle" and len(st["prompts"]) == n_code and not busy and (
+                ran == n_code or (st["erred"] and ran >= 1)):
+            break
+        if time.monotonic() > deadline:
+            SHOTS.mkdir(parents=True, exist_ok=True)
+            page.screenshot(path=str(SHOTS / f"jupyterlab_timeout_{Path(notebook).stem}.png"))
+            t.close()
+            pytest.fail(f"{notebook}: JupyterLab did not finish Run All Cells within {timeout_s} s; "
+                        f"kernel {st['status']}, prompts {st['prompts']}\nserver log:\n{lab['log']()}")
+        page.wait_for_timeout(250)
     return t
 
 
@@ -517,7 +551,10 @@ def test_jupyterlab_runs_the_kernels_chapter(browser, lab):
         page = t.page
         errors = _lab_errors(page)
         assert not errors, "error outputs in JupyterLab:\n" + "\n---\n".join(e[:800] for e in errors)
-        prompts = page.locator(".jp-NotebookPanel:not(.lm-mod-hidden) .jp-CodeCell .jp-InputPrompt").all_inner_texts()
+        # textContent, not innerText: JupyterLab skips rendering off-screen cells (content-visibility)
+        prompts = page.evaluate("() => [...document.querySelectorAll("
+                                "'.jp-NotebookPanel:not(.lm-mod-hidden) .jp-CodeCell .jp-InputPrompt')]"
+                                ".map(p => p.textContent)")
         assert all(re.fullmatch(r"\[\d+\]:", p.strip()) for p in prompts), prompts
         n_img, bad = _image_checks(page, ".jp-NotebookPanel:not(.lm-mod-hidden) .jp-OutputArea-output img")
         expected = sum(1 for c in nbformat.read(BOOK / KERNELS_CHAPTER, 4).cells
