@@ -581,15 +581,19 @@ def _sha256(path):
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def _prepare_out(out):
+def _check_out(out):
     out = Path(out)
+    if out.exists() and not (out / MANIFEST).is_file() and (not out.is_dir() or any(out.iterdir())):
+        raise ValueError(f"out={str(out)!r} exists and is not an edition built here; "
+                         "pass an empty or new folder")
+    return out
+
+
+def _prepare_out(out):
+    out = _check_out(out)
     if out.exists():
-        if (out / MANIFEST).is_file():
-            shutil.rmtree(out)
-        elif any(out.iterdir()):
-            raise ValueError(f"out={str(out)!r} exists and is not an edition built here; "
-                             "pass an empty or new folder")
-    out.mkdir(parents=True, exist_ok=True)
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
     return out
 
 
@@ -633,6 +637,7 @@ def build_html(book=BOOK, out=ROOT / "build" / "html", jobs=2, timeout=300, only
         dup = sorted({a for a in anchors if anchors.count(a) > 1})
         raise ValueError(f"registry ids that map to the same anchor: {dup}; rename one of them")
     src_mathjax = mathjax_source()
+    _check_out(out)  # before the chapters run, not after
 
     log(f"executing {len(chapter_list)} chapters on {jobs} kernels ...")
     results = execute(chapter_list, jobs=jobs, timeout=timeout)
