@@ -393,14 +393,7 @@ def disk_boundary(center, radius, spacing, *, fluid="outside"):
     -------
     points, normals : ndarray, shape (M, 2)
     """
-    center = np.asarray(center, dtype=float)
-    if center.shape != (2,) or not np.all(np.isfinite(center)):
-        raise ValueError(f"center must be two finite coordinates (got {center!r})")
-    radius, spacing = float(radius), float(spacing)
-    if not np.isfinite(radius) or radius <= 0:
-        raise ValueError(f"radius must be positive and finite (got {radius})")
-    if not np.isfinite(spacing) or spacing <= 0:
-        raise ValueError(f"spacing must be positive and finite (got {spacing})")
+    center, radius, spacing = _check_disk(center, radius, spacing)
     if fluid not in ("outside", "inside"):
         raise ValueError(f"fluid must be 'outside' (a hole) or 'inside' (a disk), got {fluid!r}")
     m = max(8, 4 * int(np.rint(0.5 * np.pi * radius / spacing)))
@@ -458,14 +451,7 @@ def box_minus_disk(lower, upper, center, radius, spacing, *, interior="lattice",
     lower, upper = _box_bounds(lower, upper)
     if lower.size != 2:
         raise ValueError("box_minus_disk builds 2D node sets; lower and upper need two coordinates")
-    center = np.asarray(center, dtype=float)
-    if center.shape != (2,) or not np.all(np.isfinite(center)):
-        raise ValueError(f"center must be two finite coordinates (got {center!r})")
-    radius, spacing = float(radius), float(spacing)
-    if not np.isfinite(radius) or radius <= 0:
-        raise ValueError(f"radius must be positive and finite (got {radius})")
-    if not np.isfinite(spacing) or spacing <= 0:
-        raise ValueError(f"spacing must be positive and finite (got {spacing})")
+    center, radius, spacing = _check_disk(center, radius, spacing)
     gap = min(np.min(center - lower), np.min(upper - center)) - radius
     if gap < spacing:
         raise ValueError(
@@ -485,3 +471,45 @@ def box_minus_disk(lower, upper, center, radius, spacing, *, interior="lattice",
     labels = np.concatenate([outer.labels[keep], np.full(len(cpts), side["obstacle"])])
     normals = np.concatenate([outer.normals[keep], cnrm])
     return NodeSet(points, labels.astype(str), normals, spacing)
+
+
+def _check_disk(center, radius, spacing):
+    center = np.asarray(center, dtype=float)
+    if center.shape != (2,) or not np.all(np.isfinite(center)):
+        raise ValueError(f"center must be two finite coordinates (got {center!r})")
+    radius, spacing = float(radius), float(spacing)
+    if not np.isfinite(radius) or radius <= 0:
+        raise ValueError(f"radius must be positive and finite (got {radius})")
+    if not np.isfinite(spacing) or spacing <= 0:
+        raise ValueError(f"spacing must be positive and finite (got {spacing})")
+    return center, radius, spacing
+
+
+def duct_domain_mask(points, half_length, half_height, radius, tol=1e-10):
+    """Boolean mask (M,): inside the closed box |x| ≤ L, |y| ≤ H and outside the open disk |X| < R.
+
+    The flow domain of the duct problem (17), centred at the origin.
+    """
+    pts = np.asarray(points, dtype=float)
+    return ((np.abs(pts[:, 0]) <= half_length + tol) & (np.abs(pts[:, 1]) <= half_height + tol)
+            & (np.linalg.norm(pts, axis=1) >= radius - tol))
+
+
+def require_in_duct(points, half_length, half_height, radius):
+    """Return ``points`` as an (M, 2) array, or raise ``ValueError`` naming the first point
+    outside the duct flow domain (inside the obstacle or outside the box): a duct solution
+    is never extrapolated silently."""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"points must have shape (M, 2), got {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise ValueError("points contain non-finite coordinates")
+    bad = ~duct_domain_mask(pts, half_length, half_height, radius)
+    if np.any(bad):
+        k = int(np.flatnonzero(bad)[0])
+        where = "inside the obstacle" if np.linalg.norm(pts[k]) < radius else "outside the duct"
+        raise ValueError(
+            f"{int(bad.sum())} point(s) lie outside the flow domain; first: point {k} at "
+            f"{pts[k].tolist()} is {where} (|x| <= {half_length}, |y| <= {half_height}, "
+            f"x² + y² >= {radius}²); the solution is not extrapolated")
+    return pts

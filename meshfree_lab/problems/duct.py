@@ -19,7 +19,7 @@ import numpy as np
 
 from meshfree_lab.collocation import CollocationSolution, solve_poisson
 from meshfree_lab.kernels import KimKimWindow
-from meshfree_lab.nodes import NodeSet, box_minus_disk
+from meshfree_lab.nodes import NodeSet, box_minus_disk, duct_domain_mask, require_in_duct
 
 __all__ = ["duct_flow", "DuctFlow", "PROBES", "duct_nodes"]
 
@@ -61,28 +61,10 @@ class DuctFlow:
 
     def in_domain(self, points, tol=1e-10):
         """Boolean mask (M,): inside the closed box and outside the open disk."""
-        pts = np.asarray(points, dtype=float)
-        return ((np.abs(pts[:, 0]) <= self.half_length + tol)
-                & (np.abs(pts[:, 1]) <= self.half_height + tol)
-                & (np.linalg.norm(pts, axis=1) >= self.radius - tol))
+        return duct_domain_mask(points, self.half_length, self.half_height, self.radius, tol)
 
     def _check(self, points):
-        pts = np.asarray(points, dtype=float)
-        if pts.ndim != 2 or pts.shape[1] != 2:
-            raise ValueError(f"points must have shape (M, 2), got {pts.shape}")
-        if not np.all(np.isfinite(pts)):
-            raise ValueError("points contain non-finite coordinates")
-        bad = ~self.in_domain(pts)
-        if np.any(bad):
-            k = int(np.flatnonzero(bad)[0])
-            where = ("inside the obstacle" if np.linalg.norm(pts[k]) < self.radius
-                     else "outside the duct")
-            raise ValueError(
-                f"{int(bad.sum())} point(s) lie outside the flow domain; first: point {k} at "
-                f"{pts[k].tolist()} is {where} (|x| <= {self.half_length}, |y| <= "
-                f"{self.half_height}, x² + y² >= {self.radius}²); ψ is not extrapolated"
-            )
-        return pts
+        return require_in_duct(points, self.half_length, self.half_height, self.radius)
 
     def psi(self, points):
         """Stream function ψ(X) = Σ ψ_j Ψ_j^[0,0](X) at points (M, 2) → (M,)."""

@@ -29,6 +29,8 @@ from skfem import (
 )
 from skfem.helpers import dot, grad
 
+from meshfree_lab.nodes import duct_domain_mask, require_in_duct
+
 __all__ = ["FemSolution", "solve", "square_mesh", "ELEMENTS", "duct_mesh", "duct_flow",
            "DuctFemSolution"]
 
@@ -388,28 +390,10 @@ class DuctFemSolution(FemSolution):
 
     def in_domain(self, points, tol=1e-10):
         """Boolean mask (N,): inside the closed box and outside the open disk."""
-        pts = np.asarray(points, dtype=float)
-        inside_box = (np.abs(pts[:, 0]) <= self.half_length + tol) & (
-            np.abs(pts[:, 1]) <= self.half_height + tol)
-        return inside_box & (np.linalg.norm(pts, axis=1) >= self.radius - tol)
+        return duct_domain_mask(points, self.half_length, self.half_height, self.radius, tol)
 
     def _check_points(self, points):
-        pts = np.asarray(points, dtype=float)
-        if pts.ndim != 2 or pts.shape[1] != 2:
-            raise ValueError(f"points must have shape (N, 2), got {pts.shape}")
-        if not np.all(np.isfinite(pts)):
-            raise ValueError("points contain non-finite coordinates")
-        bad = ~self.in_domain(pts)
-        if np.any(bad):
-            k = int(np.flatnonzero(bad)[0])
-            where = ("inside the obstacle" if np.linalg.norm(pts[k]) < self.radius
-                     else "outside the duct")
-            raise ValueError(
-                f"{int(bad.sum())} point(s) lie outside the flow domain; first: point {k} at "
-                f"{pts[k].tolist()} is {where} (domain: |x| <= {self.half_length}, "
-                f"|y| <= {self.half_height}, x² + y² >= {self.radius}²); no extrapolation"
-            )
-        return pts
+        return require_in_duct(points, self.half_length, self.half_height, self.radius)
 
     def _locate(self, pts, k=8):
         return _locate(self, pts, k)
