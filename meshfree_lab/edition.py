@@ -282,7 +282,7 @@ def _error_from_cells(chapter, nb, index, exc):
                         cell.get("source", ""))
 
 
-def execute(chapter_list, jobs=2, timeout=300, cwd=None):
+def execute(chapter_list, jobs=2, timeout=300, cwd=None, expected=None):
     """Execute chapters, ``jobs`` kernels at a time.
 
     Parameters
@@ -294,6 +294,9 @@ def execute(chapter_list, jobs=2, timeout=300, cwd=None):
         Seconds allowed per cell.
     cwd : path-like, optional
         Working directory of the kernels (default: each chapter's folder, i.e. ``book/``).
+    expected : dict, optional
+        Seconds each notebook (file name) took last time: the longest start first, so that
+        the kernels finish together; chapters without a time start before all others.
 
     Returns
     -------
@@ -317,7 +320,12 @@ def execute(chapter_list, jobs=2, timeout=300, cwd=None):
             async with sem:
                 return await _execute_one(ch, timeout, cwd or ch.path.parent)
 
-        return await asyncio.gather(*(one(ch) for ch in chapter_list))
+        # the semaphore admits waiting tasks in the order they were created
+        times = expected or {}
+        start = sorted(chapter_list, key=lambda ch: -times.get(ch.notebook, float("inf")))
+        tasks = {ch.notebook: asyncio.ensure_future(one(ch)) for ch in start}
+        await asyncio.gather(*tasks.values())
+        return [tasks[ch.notebook].result() for ch in chapter_list]
 
     try:
         asyncio.get_running_loop()
@@ -581,6 +589,14 @@ def _sha256(path):
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def _previous_times(out):
+    try:
+        old = json.loads((Path(out) / MANIFEST).read_text(encoding="utf-8"))
+        return {c["notebook"]: float(c["seconds"]) for c in old["chapters"]}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
 def _check_out(out):
     out = Path(out)
     if out.exists() and not (out / MANIFEST).is_file() and (not out.is_dir() or any(out.iterdir())):
@@ -640,7 +656,7 @@ def build_html(book=BOOK, out=ROOT / "build" / "html", jobs=2, timeout=300, only
     _check_out(out)  # before the chapters run, not after
 
     log(f"executing {len(chapter_list)} chapters on {jobs} kernels ...")
-    results = execute(chapter_list, jobs=jobs, timeout=timeout)
+    results = execute(chapter_list, jobs=jobs, timeout=timeout, expected=_previous_times(out))
     t_exec = time.perf_counter() - t0
     for r in results:
         log(f"  {r.chapter.notebook:40s} {r.seconds:6.1f} s")

@@ -318,7 +318,7 @@ def test_contents_and_navigation(tab, site):
     toc.first.click()
     visited = []
     for k, ch in enumerate(CHAPTERS):
-        page.wait_for_load_state("load")
+        page.wait_for_load_state("domcontentloaded")
         visited.append(urllib.parse.urlsplit(page.url).path.rsplit("/", 1)[-1])
         prev = page.locator("nav#edition-nav-top a[rel=prev]")
         assert prev.count() == (1 if k else 0)
@@ -330,14 +330,17 @@ def test_contents_and_navigation(tab, site):
         else:
             assert nxt.count() == 0
     assert visited == [ch.html for ch in CHAPTERS]
-    assert not tab.problems, "\n".join(tab.problems)
+    # (leaving a page early aborts MathJax's font requests: only missing files count here;
+    # test_chapter_page_as_a_reader_sees_it checks each page in full)
+    missing = [p for p in tab.problems if p.startswith("HTTP ")]
+    assert not missing, "\n".join(missing)
 
 
 def test_internal_links_resolve(tab, site):
     """Every relative link on every page points at a page of the edition and an existing anchor."""
     ids_of, links = {}, []
     for ch in CHAPTERS + [edition.Chapter(path=Path("index.ipynb"), title="contents")]:
-        _open(tab, site + ch.html)
+        tab.page.goto(site + ch.html, wait_until="domcontentloaded")  # links and ids need no MathJax
         ids_of[ch.html] = set(tab.page.evaluate("() => [...document.querySelectorAll('[id]')].map(e => e.id)"))
         hrefs = tab.page.evaluate("() => [...document.querySelectorAll('a[href]')].map(a => a.getAttribute('href'))")
         links.extend((ch.html, href) for href in hrefs)
@@ -353,7 +356,6 @@ def test_internal_links_resolve(tab, site):
             # (HTML's rule: an id equal to the fragment as written, or to it percent-decoded)
             broken.append(f"{src}: {href!r} -> no anchor #{u.fragment} in {target}")
     assert not broken, "broken links:\n" + "\n".join(broken)
-    assert not tab.problems, "\n".join(tab.problems)
 
 
 def test_overview_lists_every_registry_record(tab, site, manifest):
