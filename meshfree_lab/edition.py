@@ -46,7 +46,7 @@ import re
 import shutil
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 __all__ = [
@@ -154,8 +154,10 @@ def chapters(book=BOOK, only=None):
     if only:
         unknown = [o for o in only if not any(p.name.startswith(o) for p in paths)]
         if unknown:
-            raise ValueError(f"only={unknown}: no chapter in {book} starts with that; "
-                             f"chapters are {[p.name for p in paths]}")
+            raise ValueError(
+                f"only={unknown}: no chapter in {book} starts with that; "
+                f"chapters are {[p.name for p in paths]}"
+            )
         paths = [p for p in paths if any(p.name.startswith(o) for o in only)]
     out = []
     for path in paths:
@@ -253,9 +255,14 @@ async def _execute_one(chapter, timeout, cwd):
     except (CellTimeoutError, DeadKernelError, TimeoutError, RuntimeError) as exc:
         i = current["index"]
         cell = nb.cells[i] if i is not None else {}
-        error = ChapterError(chapter.notebook, i, cell.get("execution_count"), type(exc).__name__,
-                             str(exc).strip().splitlines()[0] if str(exc).strip() else "",
-                             cell.get("source", ""))
+        error = ChapterError(
+            chapter.notebook,
+            i,
+            cell.get("execution_count"),
+            type(exc).__name__,
+            str(exc).strip().splitlines()[0] if str(exc).strip() else "",
+            cell.get("source", ""),
+        )
     return Executed(chapter, nb, time.perf_counter() - t0, error)
 
 
@@ -273,13 +280,24 @@ def _error_from_cells(chapter, nb, index, exc):
     for i, cell in enumerate(nb.cells):
         for out in cell.get("outputs", []):
             if out.get("output_type") == "error":
-                return ChapterError(chapter.notebook, i, cell.get("execution_count"),
-                                    out.get("ename", "Error"), out.get("evalue", ""), cell.source,
-                                    _failing_line(out.get("traceback", [])))
+                return ChapterError(
+                    chapter.notebook,
+                    i,
+                    cell.get("execution_count"),
+                    out.get("ename", "Error"),
+                    out.get("evalue", ""),
+                    cell.source,
+                    _failing_line(out.get("traceback", [])),
+                )
     cell = nb.cells[index] if index is not None else {}
-    return ChapterError(chapter.notebook, index, cell.get("execution_count"),
-                        getattr(exc, "ename", "Error"), getattr(exc, "evalue", str(exc)),
-                        cell.get("source", ""))
+    return ChapterError(
+        chapter.notebook,
+        index,
+        cell.get("execution_count"),
+        getattr(exc, "ename", "Error"),
+        getattr(exc, "evalue", str(exc)),
+        cell.get("source", ""),
+    )
 
 
 def execute(chapter_list, jobs=2, timeout=300, cwd=None, expected=None):
@@ -346,7 +364,8 @@ def count_figures(nb):
     """Number of raster images (``image/png|jpeg|gif`` outputs) in an executed notebook."""
     return sum(
         1
-        for cell in nb.cells if cell.cell_type == "code"
+        for cell in nb.cells
+        if cell.cell_type == "code"
         for out in cell.get("outputs", [])
         if out.get("output_type") in ("display_data", "execute_result")
         and any(m in out.get("data", {}) for m in IMAGE_MIMES)
@@ -405,7 +424,8 @@ window.MathJax = {
   // only the STIX web fonts are bundled; MathJax's probe font points at about:blank, which
   // Chromium refuses with a console error, so it is pointed at a local() name instead
   "HTML-CSS": {availableFonts: [], preferredFont: null, webFont: "STIX-Web", imageFont: null,
-               styles: {"@font-face": {"font-family": "MathJax_Blank", src: "local('MathJax_Blank')"}}},
+               styles: {"@font-face": {"font-family": "MathJax_Blank",
+                                       src: "local('MathJax_Blank')"}}},
   displayAlign: "center",
   messageStyle: "none",
   // <html data-mathjax="typeset"> once the first typesetting pass is over (for tools and tests)
@@ -460,10 +480,12 @@ def _link(ch, rel):
 
 
 def _nav(prev, nxt, where):
-    return (f'<nav class="edition-nav {where}" id="edition-nav-{where}">'
-            f'{_link(prev, "prev")}'
-            f'<a class="contents" rel="contents" href="index.html">Contents</a>'
-            f'{_link(nxt, "next")}</nav>')
+    return (
+        f'<nav class="edition-nav {where}" id="edition-nav-{where}">'
+        f"{_link(prev, 'prev')}"
+        f'<a class="contents" rel="contents" href="index.html">Contents</a>'
+        f"{_link(nxt, 'next')}</nav>"
+    )
 
 
 def _records_footer(chapter, records, overview_html):
@@ -475,11 +497,15 @@ def _records_footer(chapter, records, overview_html):
         f" ({html.escape(r.verdict)})</li>"
         for r in mine
     )
-    return (f'<section class="edition-records" id="edition-records"><p><strong>Registry records '
-            f"taught in this chapter</strong></p><ul>{items}</ul></section>")
+    return (
+        f'<section class="edition-records" id="edition-records"><p><strong>Registry records '
+        f"taught in this chapter</strong></p><ul>{items}</ul></section>"
+    )
 
 
-_HREF_IPYNB = re.compile(r'<a(\s[^>]*?)?\shref="([^"/:#?]+)\.ipynb(#[^"]*)?"([^>]*)>(.*?)</a>', re.DOTALL)
+_HREF_IPYNB = re.compile(
+    r'<a(\s[^>]*?)?\shref="([^"/:#?]+)\.ipynb(#[^"]*)?"([^>]*)>(.*?)</a>', re.DOTALL
+)
 
 
 def rewrite_links(page, built):
@@ -495,11 +521,18 @@ def rewrite_links(page, built):
     """
 
     def sub(m):
-        pre, stem, frag, post, text = m.group(1) or "", m.group(2), m.group(3) or "", m.group(4), m.group(5)
+        pre, stem, frag, post, text = (
+            m.group(1) or "",
+            m.group(2),
+            m.group(3) or "",
+            m.group(4),
+            m.group(5),
+        )
         name = html.unescape(stem) + ".ipynb"
         if name in built:
             return f'<a{pre} href="{stem}.html{frag}"{post}>{text}</a>'
-        return f'<span class="edition-missing" title="{html.escape(name)} is not written yet">{text}</span>'
+        title = f"{html.escape(name)} is not written yet"
+        return f'<span class="edition-missing" title="{title}">{text}</span>'
 
     return _HREF_IPYNB.sub(sub, page)
 
@@ -534,14 +567,17 @@ def anchor_records(page, records):
     missing = [r for r in records if r.id not in seen]
     if missing:
         rows = "".join(
-            f'<tr class="edition-record" id="{record_anchor(r.id)}"><td><code>{html.escape(r.id)}</code>'
-            f"</td><td>{html.escape(r.section)}</td><td>{html.escape(r.statement)}</td>"
+            f'<tr class="edition-record" id="{record_anchor(r.id)}">'
+            f"<td><code>{html.escape(r.id)}</code></td>"
+            f"<td>{html.escape(r.section)}</td><td>{html.escape(r.statement)}</td>"
             f"<td><strong>{html.escape(r.verdict)}</strong></td></tr>"
             for r in missing
         )
-        section = (f'<section class="edition-records" id="edition-registry-appendix"><h2>Registry records'
-                   f"</h2><table><thead><tr><th>id</th><th>§</th><th>statement</th><th>verdict</th></tr>"
-                   f"</thead><tbody>{rows}</tbody></table></section>")
+        section = (
+            f'<section class="edition-records" id="edition-registry-appendix"><h2>Registry records'
+            f"</h2><table><thead><tr><th>id</th><th>§</th><th>statement</th><th>verdict</th></tr>"
+            f"</thead><tbody>{rows}</tbody></table></section>"
+        )
         page = page.replace("</main>", section + "</main>", 1)
     return page, [r.id for r in missing]
 
@@ -600,8 +636,9 @@ def _previous_times(out):
 def _check_out(out):
     out = Path(out)
     if out.exists() and not (out / MANIFEST).is_file() and (not out.is_dir() or any(out.iterdir())):
-        raise ValueError(f"out={str(out)!r} exists and is not an edition built here; "
-                         "pass an empty or new folder")
+        raise ValueError(
+            f"out={str(out)!r} exists and is not an edition built here; pass an empty or new folder"
+        )
     return out
 
 
@@ -667,9 +704,14 @@ def build_html(book=BOOK, out=ROOT / "build" / "html", jobs=2, timeout=300, only
     built = {ch.notebook for ch in chapter_list}
     overview = next((ch for ch in chapter_list if ch.notebook == OVERVIEW), chapter_list[0])
     exporter = html_exporter()
-    manifest = {"chapters": [], "overview": overview.html, "mathjax": f"{MATHJAX_DIR}/MathJax.js",
-                "records": [{"id": r.id, "anchor": record_anchor(r.id), "notebook": r.notebook}
-                            for r in records]}
+    manifest = {
+        "chapters": [],
+        "overview": overview.html,
+        "mathjax": f"{MATHJAX_DIR}/MathJax.js",
+        "records": [
+            {"id": r.id, "anchor": record_anchor(r.id), "notebook": r.notebook} for r in records
+        ],
+    }
     for k, r in enumerate(results):
         ch = r.chapter
         prev = chapter_list[k - 1] if k > 0 else None
@@ -694,31 +736,53 @@ def build_html(book=BOOK, out=ROOT / "build" / "html", jobs=2, timeout=300, only
             if missing:
                 log(f"  note: {len(missing)} records had no row in the overview's table; appended")
         (out / ch.html).write_text(page, encoding="utf-8")
-        manifest["chapters"].append({
-            "notebook": ch.notebook, "html": ch.html, "title": ch.title,
-            "figures": count_figures(r.nb), "seconds": round(r.seconds, 2),
-            "sha256": _sha256(ch.path),
-        })
+        manifest["chapters"].append(
+            {
+                "notebook": ch.notebook,
+                "html": ch.html,
+                "title": ch.title,
+                "figures": count_figures(r.nb),
+                "seconds": round(r.seconds, 2),
+                "sha256": _sha256(ch.path),
+            }
+        )
     (out / "index.html").write_text(_index_page(chapter_list, records, mathjax), encoding="utf-8")
     manifest["build_seconds"] = round(time.perf_counter() - t0, 2)
     (out / MANIFEST).write_text(json.dumps(manifest, indent=1), encoding="utf-8")
-    log(f"built {len(chapter_list)} chapters into {out} in {manifest['build_seconds']:.1f} s "
-        f"(execution {t_exec:.1f} s on {jobs} kernels)")
+    log(
+        f"built {len(chapter_list)} chapters into {out} in {manifest['build_seconds']:.1f} s "
+        f"(execution {t_exec:.1f} s on {jobs} kernels)"
+    )
     return manifest
 
 
 # --------------------------------------------------------------------------- CLI
 def _add_html(sub):
-    p = sub.add_parser("html", help="build the HTML edition of the executed book into build/html/",
-                       description="Execute every chapter and export an HTML edition with outputs, "
-                                   "figures, typeset equations, a table of contents and links.")
-    p.add_argument("--book", type=Path, default=BOOK, help="folder of the chapters (default: book/)")
-    p.add_argument("--out", type=Path, default=ROOT / "build" / "html",
-                   help="output folder (default: build/html/)")
+    p = sub.add_parser(
+        "html",
+        help="build the HTML edition of the executed book into build/html/",
+        description="Execute every chapter and export an HTML edition with outputs, "
+        "figures, typeset equations, a table of contents and links.",
+    )
+    p.add_argument(
+        "--book", type=Path, default=BOOK, help="folder of the chapters (default: book/)"
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=ROOT / "build" / "html",
+        help="output folder (default: build/html/)",
+    )
     p.add_argument("--jobs", type=int, default=2, help="chapters executed at once (default: 2)")
-    p.add_argument("--timeout", type=float, default=300, help="seconds allowed per cell (default: 300)")
-    p.add_argument("--only", nargs="+", metavar="CHAPTER",
-                   help="build only the chapters whose file name starts with these (e.g. 00 01)")
+    p.add_argument(
+        "--timeout", type=float, default=300, help="seconds allowed per cell (default: 300)"
+    )
+    p.add_argument(
+        "--only",
+        nargs="+",
+        metavar="CHAPTER",
+        help="build only the chapters whose file name starts with these (e.g. 00 01)",
+    )
     return p
 
 
@@ -735,8 +799,10 @@ def main(argv=None):
 
     Returns the exit status: 0 on success, 1 when a chapter failed, 2 for bad arguments.
     """
-    parser = argparse.ArgumentParser(prog="python -m meshfree_lab.edition",
-                                     description="Build editions of the meshfree-lab book.")
+    parser = argparse.ArgumentParser(
+        prog="python -m meshfree_lab.edition",
+        description="Build editions of the meshfree-lab book.",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add, run in COMMANDS.values():
         add(sub).set_defaults(run=run)

@@ -62,13 +62,19 @@ CHROMIUM_FLAGS = [
     "--disable-sync",
 ]
 # MESHFREE_LAB_CHAPTERS="00 05" checks only those chapters (while writing one); ignored under CI
-_ONLY = None if os.environ.get("CI") == "true" else (os.environ.get("MESHFREE_LAB_CHAPTERS") or "").split()
+_ONLY = (
+    None
+    if os.environ.get("CI") == "true"
+    else (os.environ.get("MESHFREE_LAB_CHAPTERS") or "").split()
+)
 CHAPTERS = edition.chapters(BOOK, only=_ONLY or None)
 KERNELS_CHAPTER = "01_delta_and_kernels.ipynb"
 
 # JavaScript: MathJax loaded, and the edition's flag that its first typesetting pass is over
-_MATHJAX_DONE = ("() => window.MathJax && window.MathJax.Hub"
-                 " && document.documentElement.dataset.mathjax === 'typeset'")
+_MATHJAX_DONE = (
+    "() => window.MathJax && window.MathJax.Hub"
+    " && document.documentElement.dataset.mathjax === 'typeset'"
+)
 
 # JavaScript: pixel statistics of a loaded <img> drawn on a canvas
 _IMAGE_STATS = """async (img) => {
@@ -84,7 +90,8 @@ _IMAGE_STATS = """async (img) => {
   for (let k = 0; k < d.length; k += 16) {          // every 4th pixel
     const y = 0.299 * d[k] + 0.587 * d[k + 1] + 0.114 * d[k + 2];
     s += y; s2 += y * y; n += 1;
-    if (Math.abs(d[k] - bg[0]) + Math.abs(d[k + 1] - bg[1]) + Math.abs(d[k + 2] - bg[2]) > 60) ink += 1;
+    const dist = Math.abs(d[k] - bg[0]) + Math.abs(d[k + 1] - bg[1]) + Math.abs(d[k + 2] - bg[2]);
+    if (dist > 60) ink += 1;
   }
   const mean = s / n;
   return {w, h, shown: box.width, std: Math.sqrt(Math.max(s2 / n - mean * mean, 0)), ink: ink / n};
@@ -99,14 +106,17 @@ _PROSE_TEXT = """() => {
       + ".jp-OutputArea-output .jp-RenderedMarkdown")) {
     const c = el.cloneNode(true);
     c.querySelectorAll("code, pre, script, style, .MathJax, .MathJax_Display, .MathJax_Preview, "
-                       + ".MJX_Assistive_MathML, .MathJax_CHTML, mjx-container").forEach(e => e.remove());
+                       + ".MJX_Assistive_MathML, .MathJax_CHTML, mjx-container")
+     .forEach(e => e.remove());
     parts.push(c.textContent);
   }
   return parts.join("\\n");
 }"""
 
-_RAW_TEX = re.compile(r"\$\$|\\begin\{|\\(?:frac|dfrac|tfrac|int|sum|tag|mathrm|left|right|varepsilon|"
-                      r"delta|Phi|alpha|partial|nabla|cdot|le|ge|to)\b|\$[^$\s][^$]*\$")
+_RAW_TEX = re.compile(
+    r"\$\$|\\begin\{|\\(?:frac|dfrac|tfrac|int|sum|tag|mathrm|left|right|varepsilon|"
+    r"delta|Phi|alpha|partial|nabla|cdot|le|ge|to)\b|\$[^$\s][^$]*\$"
+)
 _HAS_MATH = re.compile(r"\$[^$]+\$|\\\(|\\\[")
 _STDERR_MIME = "application/vnd.jupyter.stderr"
 _ENAME = re.compile(r"^\s*\w*(Error|Exception)\b", re.MULTILINE)
@@ -118,11 +128,15 @@ def _browser_missing():
     try:
         import playwright.sync_api  # noqa: F401
     except ImportError:
-        missing.append("python playwright is not installed (pip install playwright; "
-                       "never `playwright install`: the tests use Debian's chromium)")
+        missing.append(
+            "python playwright is not installed (pip install playwright; "
+            "never `playwright install`: the tests use Debian's chromium)"
+        )
     if not (Path(CHROMIUM).is_file() and os.access(CHROMIUM, os.X_OK)):
-        missing.append(f"chromium is not installed at {CHROMIUM} "
-                       "(apt-get install --no-install-recommends chromium)")
+        missing.append(
+            f"chromium is not installed at {CHROMIUM} "
+            "(apt-get install --no-install-recommends chromium)"
+        )
     return missing
 
 
@@ -207,15 +221,19 @@ class Tab:
     """A page in a fresh browser context that records every problem a reader would meet."""
 
     def __init__(self, browser, allowed_origin, java_script=True):
-        self.context = browser.new_context(viewport={"width": 1280, "height": 900},
-                                           java_script_enabled=java_script)
+        self.context = browser.new_context(
+            viewport={"width": 1280, "height": 900}, java_script_enabled=java_script
+        )
         self.problems = []
         self.outside = []
         origin = urllib.parse.urlsplit(allowed_origin)
 
         def route(r):
             u = urllib.parse.urlsplit(r.request.url)
-            if u.scheme in ("data", "blob") or (u.hostname, u.port) == (origin.hostname, origin.port):
+            if u.scheme in ("data", "blob") or (u.hostname, u.port) == (
+                origin.hostname,
+                origin.port,
+            ):
                 r.continue_()
             else:
                 self.outside.append(r.request.url)
@@ -223,12 +241,18 @@ class Tab:
 
         self.context.route("**/*", route)
         self.page = self.context.new_page()
-        self.page.on("console", lambda m: m.type == "error" and self.problems.append(f"console: {m.text}"))
+        self.page.on(
+            "console", lambda m: m.type == "error" and self.problems.append(f"console: {m.text}")
+        )
         self.page.on("pageerror", lambda e: self.problems.append(f"page error: {e}"))
-        self.page.on("requestfailed", lambda r: self.problems.append(
-            f"request failed: {r.url} ({r.failure})"))
-        self.page.on("response", lambda r: r.status >= 400 and self.problems.append(
-            f"HTTP {r.status}: {r.url}"))
+        self.page.on(
+            "requestfailed",
+            lambda r: self.problems.append(f"request failed: {r.url} ({r.failure})"),
+        )
+        self.page.on(
+            "response",
+            lambda r: r.status >= 400 and self.problems.append(f"HTTP {r.status}: {r.url}"),
+        )
 
     def close(self):
         self.context.close()
@@ -278,7 +302,9 @@ def test_chapter_page_as_a_reader_sees_it(tab, site, manifest, chapter):
     assert page.title() == chapter.title
 
     # equations: typeset by MathJax, nothing left raw in the prose
-    source_md = "\n".join(c.source for c in nbformat.read(chapter.path, 4).cells if c.cell_type == "markdown")
+    source_md = "\n".join(
+        c.source for c in nbformat.read(chapter.path, 4).cells if c.cell_type == "markdown"
+    )
     n_tex = page.locator('script[type^="math/tex"]').count()
     n_out = page.locator("span.MathJax, div.MathJax_Display").count()
     if _HAS_MATH.search(source_md):
@@ -291,11 +317,18 @@ def test_chapter_page_as_a_reader_sees_it(tab, site, manifest, chapter):
 
     # figures: all there, loaded, not blank
     n_img, bad = _image_checks(page, ".jp-OutputArea-output img")
-    assert n_img == entry["figures"], f"{chapter.html}: {n_img} images, the chapter made {entry['figures']}"
+    assert n_img == entry["figures"], (
+        f"{chapter.html}: {n_img} images, the chapter made {entry['figures']}"
+    )
     assert not bad, f"{chapter.html}: " + "; ".join(bad)
 
     # no error outputs: a chapter that raised would not have been built at all
-    assert page.locator(f'.jp-OutputArea-output[data-mime-type="{_STDERR_MIME}"]:has-text("Traceback")').count() == 0
+    assert (
+        page.locator(
+            f'.jp-OutputArea-output[data-mime-type="{_STDERR_MIME}"]:has-text("Traceback")'
+        ).count()
+        == 0
+    )
 
     if chapter.notebook in (edition.OVERVIEW, KERNELS_CHAPTER):
         SHOTS.mkdir(parents=True, exist_ok=True)
@@ -311,8 +344,12 @@ def test_contents_and_navigation(tab, site):
     page = tab.page
     toc = page.locator("ol.edition-toc > li > a")
     assert toc.count() == len(CHAPTERS)
-    assert [toc.nth(k).get_attribute("href") for k in range(toc.count())] == [ch.html for ch in CHAPTERS]
-    assert [toc.nth(k).inner_text().strip() for k in range(toc.count())] == [ch.title for ch in CHAPTERS]
+    assert [toc.nth(k).get_attribute("href") for k in range(toc.count())] == [
+        ch.html for ch in CHAPTERS
+    ]
+    assert [toc.nth(k).inner_text().strip() for k in range(toc.count())] == [
+        ch.title for ch in CHAPTERS
+    ]
 
     # walk forwards by clicking "next", as a reader does
     toc.first.click()
@@ -340,9 +377,15 @@ def test_internal_links_resolve(tab, site):
     """Every relative link on every page points at a page of the edition and an existing anchor."""
     ids_of, links = {}, []
     for ch in CHAPTERS + [edition.Chapter(path=Path("index.ipynb"), title="contents")]:
-        tab.page.goto(site + ch.html, wait_until="domcontentloaded")  # links and ids need no MathJax
-        ids_of[ch.html] = set(tab.page.evaluate("() => [...document.querySelectorAll('[id]')].map(e => e.id)"))
-        hrefs = tab.page.evaluate("() => [...document.querySelectorAll('a[href]')].map(a => a.getAttribute('href'))")
+        tab.page.goto(
+            site + ch.html, wait_until="domcontentloaded"
+        )  # links and ids need no MathJax
+        ids_of[ch.html] = set(
+            tab.page.evaluate("() => [...document.querySelectorAll('[id]')].map(e => e.id)")
+        )
+        hrefs = tab.page.evaluate(
+            "() => [...document.querySelectorAll('a[href]')].map(a => a.getAttribute('href'))"
+        )
         links.extend((ch.html, href) for href in hrefs)
     broken = []
     for src, href in links:
@@ -372,7 +415,9 @@ def test_overview_lists_every_registry_record(tab, site, manifest):
     mine = [r for r in paper.REGISTRY if ch and r.notebook == ch.notebook]
     if mine:
         _open(tab, site + ch.html)
-        link = page.locator(f'section#edition-records a[href$="#{edition.record_anchor(mine[0].id)}"]')
+        link = page.locator(
+            f'section#edition-records a[href$="#{edition.record_anchor(mine[0].id)}"]'
+        )
         assert link.count() == 1
         link.click()
         page.wait_for_load_state("load")
@@ -407,7 +452,9 @@ def test_blank_image_check_sees_a_blank_figure(tab, site):
     plt.close(fig)
     data = base64.b64encode(buf.getvalue()).decode()
     tab.page.goto(site + "index.html")
-    tab.page.set_content(f'<div class="jp-OutputArea-output"><img src="data:image/png;base64,{data}"></div>')
+    tab.page.set_content(
+        f'<div class="jp-OutputArea-output"><img src="data:image/png;base64,{data}"></div>'
+    )
     n, bad = _image_checks(tab.page, ".jp-OutputArea-output img")
     assert n == 1 and bad and "blank" in bad[0]
 
@@ -419,28 +466,48 @@ def lab(browser, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("lab")
     root = tmp / "book"
     shutil.copytree(BOOK, root, ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
-    bad = nbformat.v4.new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
-                                                            "language": "python"}})
-    bad.cells = [nbformat.v4.new_code_cell("print('first cell runs')"),
-                 nbformat.v4.new_code_cell("raise ValueError('planted failure')")]
+    bad = nbformat.v4.new_notebook(
+        metadata={
+            "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}
+        }
+    )
+    bad.cells = [
+        nbformat.v4.new_code_cell("print('first cell runs')"),
+        nbformat.v4.new_code_cell("raise ValueError('planted failure')"),
+    ]
     nbformat.write(bad, root / "zz_planted_failure.ipynb")
     port, token = _free_port(), secrets.token_hex(16)
     env = dict(os.environ)
-    for var, sub in (("JUPYTER_CONFIG_DIR", "config"), ("JUPYTER_RUNTIME_DIR", "runtime"),
-                     ("JUPYTERLAB_SETTINGS_DIR", "settings"), ("JUPYTERLAB_WORKSPACES_DIR", "workspaces")):
+    for var, sub in (
+        ("JUPYTER_CONFIG_DIR", "config"),
+        ("JUPYTER_RUNTIME_DIR", "runtime"),
+        ("JUPYTERLAB_SETTINGS_DIR", "settings"),
+        ("JUPYTERLAB_WORKSPACES_DIR", "workspaces"),
+    ):
         (tmp / sub).mkdir()
         env[var] = str(tmp / sub)
-    cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser",
-           "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={port}", "--ServerApp.port_retries=0",
-           f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}",
-           # nothing leaves the machine: no news feed, no update check, no extension index
-           "--LabApp.news_url=None", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
-           "--LabApp.extension_manager=readonly"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "jupyter",
+        "lab",
+        "--no-browser",
+        "--ServerApp.ip=127.0.0.1",
+        f"--ServerApp.port={port}",
+        "--ServerApp.port_retries=0",
+        f"--IdentityProvider.token={token}",
+        f"--ServerApp.root_dir={root}",
+        # nothing leaves the machine: no news feed, no update check, no extension index
+        "--LabApp.news_url=None",
+        "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+        "--LabApp.extension_manager=readonly",
+    ]
     if hasattr(os, "geteuid") and os.geteuid() == 0:  # CI runs as root
         cmd.append("--allow-root")
     log = open(tmp / "lab.log", "w")
-    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=root,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        cmd, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=root, start_new_session=True
+    )
     base = f"http://127.0.0.1:{port}"
 
     def tail():
@@ -464,8 +531,9 @@ def lab(browser, tmp_path_factory):
         yield {"base": base, "token": token, "root": root, "log": tail}
     finally:
         try:  # shuts down the kernels too
-            req = urllib.request.Request(f"{base}/api/shutdown", method="POST",
-                                         headers={"Authorization": f"token {token}"})
+            req = urllib.request.Request(
+                f"{base}/api/shutdown", method="POST", headers={"Authorization": f"token {token}"}
+            )
             urllib.request.urlopen(req, timeout=10).close()
         except OSError:
             pass
@@ -482,12 +550,17 @@ def lab(browser, tmp_path_factory):
 
 
 def _kernel_idle(lab, notebook):
-    req = urllib.request.Request(f"{lab['base']}/api/sessions",
-                                 headers={"Authorization": f"token {lab['token']}"})
+    req = urllib.request.Request(
+        f"{lab['base']}/api/sessions", headers={"Authorization": f"token {lab['token']}"}
+    )
     with urllib.request.urlopen(req, timeout=5) as r:
         sessions = json.load(r)
-    return any(s.get("path", "").endswith(notebook) and s.get("kernel")
-               and s["kernel"].get("execution_state") == "idle" for s in sessions)
+    return any(
+        s.get("path", "").endswith(notebook)
+        and s.get("kernel")
+        and s["kernel"].get("execution_state") == "idle"
+        for s in sessions
+    )
 
 
 def _run_all_in_lab(browser, lab, notebook, timeout_s=120):
@@ -506,8 +579,9 @@ def _run_all_in_lab(browser, lab, notebook, timeout_s=120):
             t.close()
             pytest.fail(f"{notebook}: no idle kernel after 60 s\n{lab['log']()}", pytrace=False)
         page.wait_for_timeout(250)
-    page.wait_for_function("() => (document.querySelector('#jp-main-statusbar') || {}).textContent"
-                           "?.includes('| Idle')")
+    page.wait_for_function(
+        "() => (document.querySelector('#jp-main-statusbar') || {}).textContent?.includes('| Idle')"
+    )
     page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).click()
     page.locator(".lm-Menu-itemLabel", has_text=re.compile(r"^Run All Cells$")).click()
     n_code = sum(1 for c in nbformat.read(lab["root"] / notebook, 4).cells if c.cell_type == "code")
@@ -515,9 +589,11 @@ def _run_all_in_lab(browser, lab, notebook, timeout_s=120):
       const panel = document.querySelector(".jp-NotebookPanel:not(.lm-mod-hidden)");
       if (!panel) return {prompts: [], status: null, erred: false};
       const ind = panel.querySelector(".jp-Notebook-ExecutionIndicator");
-      return {prompts: [...panel.querySelectorAll(".jp-CodeCell .jp-InputPrompt")].map(p => p.textContent.trim()),
+      const prompts = panel.querySelectorAll(".jp-CodeCell .jp-InputPrompt");
+      const stderr = '.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.stderr"]';
+      return {prompts: [...prompts].map(p => p.textContent.trim()),
               status: ind ? ind.dataset.status : null,
-              erred: !!panel.querySelector('.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.stderr"]')};
+              erred: !!panel.querySelector(stderr)};
     }"""
     deadline = time.monotonic() + timeout_s
     while True:
@@ -525,22 +601,29 @@ def _run_all_in_lab(browser, lab, notebook, timeout_s=120):
         ran = sum(1 for p in st["prompts"] if re.fullmatch(r"\[\d+\]:", p))
         busy = any(p == "[*]:" for p in st["prompts"])
         # finished: the kernel is idle and every cell ran, or it stopped at an error
-        if st["status"] == "idle" and len(st["prompts"]) == n_code and not busy and (
-                ran == n_code or (st["erred"] and ran >= 1)):
+        if (
+            st["status"] == "idle"
+            and len(st["prompts"]) == n_code
+            and not busy
+            and (ran == n_code or (st["erred"] and ran >= 1))
+        ):
             break
         if time.monotonic() > deadline:
             SHOTS.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(SHOTS / f"jupyterlab_timeout_{Path(notebook).stem}.png"))
             t.close()
-            pytest.fail(f"{notebook}: JupyterLab did not finish Run All Cells within {timeout_s} s; "
-                        f"kernel {st['status']}, prompts {st['prompts']}\nserver log:\n{lab['log']()}")
+            pytest.fail(
+                f"{notebook}: JupyterLab did not finish Run All Cells within {timeout_s} s; "
+                f"kernel {st['status']}, prompts {st['prompts']}\nserver log:\n{lab['log']()}"
+            )
         page.wait_for_timeout(250)
     return t
 
 
 def _lab_errors(page):
     texts = page.evaluate(f"""() => [...document.querySelectorAll(
-        '.jp-NotebookPanel:not(.lm-mod-hidden) .jp-OutputArea-output[data-mime-type="{_STDERR_MIME}"], '
+        '.jp-NotebookPanel:not(.lm-mod-hidden) '
+        + '.jp-OutputArea-output[data-mime-type="{_STDERR_MIME}"], '
         + '.jp-NotebookPanel:not(.lm-mod-hidden) .jp-OutputArea-output .jp-RenderedText')]
         .map(e => e.textContent)""")
     return [t for t in texts if "Traceback" in t or _ENAME.search(t)]
@@ -552,20 +635,32 @@ def test_jupyterlab_runs_the_kernels_chapter(browser, lab):
     try:
         page = t.page
         errors = _lab_errors(page)
-        assert not errors, "error outputs in JupyterLab:\n" + "\n---\n".join(e[:800] for e in errors)
-        # textContent, not innerText: JupyterLab skips rendering off-screen cells (content-visibility)
-        prompts = page.evaluate("() => [...document.querySelectorAll("
-                                "'.jp-NotebookPanel:not(.lm-mod-hidden) .jp-CodeCell .jp-InputPrompt')]"
-                                ".map(p => p.textContent)")
+        assert not errors, "error outputs in JupyterLab:\n" + "\n---\n".join(
+            e[:800] for e in errors
+        )
+        # textContent, not innerText: JupyterLab skips rendering off-screen cells
+        # (content-visibility)
+        prompts = page.evaluate(
+            "() => [...document.querySelectorAll("
+            "'.jp-NotebookPanel:not(.lm-mod-hidden) .jp-CodeCell .jp-InputPrompt')]"
+            ".map(p => p.textContent)"
+        )
         assert all(re.fullmatch(r"\[\d+\]:", p.strip()) for p in prompts), prompts
-        n_img, bad = _image_checks(page, ".jp-NotebookPanel:not(.lm-mod-hidden) .jp-OutputArea-output img")
-        expected = sum(1 for c in nbformat.read(BOOK / KERNELS_CHAPTER, 4).cells
-                       if c.cell_type == "code" and "plt.show()" in c.source)
+        n_img, bad = _image_checks(
+            page, ".jp-NotebookPanel:not(.lm-mod-hidden) .jp-OutputArea-output img"
+        )
+        expected = sum(
+            1
+            for c in nbformat.read(BOOK / KERNELS_CHAPTER, 4).cells
+            if c.cell_type == "code" and "plt.show()" in c.source
+        )
         assert n_img >= max(expected, 1), f"{n_img} figures in JupyterLab, expected {expected}"
         assert not bad, "; ".join(bad)
         assert not t.outside, f"JupyterLab asked for resources outside 127.0.0.1: {t.outside}"
         SHOTS.mkdir(parents=True, exist_ok=True)
-        page.locator(".jp-NotebookPanel:not(.lm-mod-hidden) .jp-OutputArea-output img").first.scroll_into_view_if_needed()
+        page.locator(
+            ".jp-NotebookPanel:not(.lm-mod-hidden) .jp-OutputArea-output img"
+        ).first.scroll_into_view_if_needed()
         page.screenshot(path=str(SHOTS / "jupyterlab_01_delta_and_kernels.png"))
     finally:
         t.close()

@@ -31,8 +31,10 @@ def _mathjax_available():
 
 def _notebook(path, cells):
     nb = nbformat.v4.new_notebook(metadata={"kernelspec": KERNELSPEC})
-    nb.cells = [nbformat.v4.new_markdown_cell(src) if kind == "md" else nbformat.v4.new_code_cell(src)
-                for kind, src in cells]
+    nb.cells = [
+        nbformat.v4.new_markdown_cell(src) if kind == "md" else nbformat.v4.new_code_cell(src)
+        for kind, src in cells
+    ]
     nbformat.write(nb, path)
 
 
@@ -48,17 +50,21 @@ def test_record_anchor_is_a_unique_html_id_for_every_record():
 
 def test_chapter_title_is_the_first_heading():
     nb = nbformat.v4.new_notebook()
-    nb.cells = [nbformat.v4.new_code_cell("x = 1"),
-                nbformat.v4.new_markdown_cell("Some text\n\n## 2. The **weak** form of `(11)`\n\n# later"),
-                nbformat.v4.new_markdown_cell("# not this one")]
+    nb.cells = [
+        nbformat.v4.new_code_cell("x = 1"),
+        nbformat.v4.new_markdown_cell("Some text\n\n## 2. The **weak** form of `(11)`\n\n# later"),
+        nbformat.v4.new_markdown_cell("# not this one"),
+    ]
     assert edition.chapter_title(nb) == "2. The weak form of (11)"
     nb.cells = [nbformat.v4.new_markdown_cell("no heading here")]
     assert edition.chapter_title(nb, default="03_x") == "03_x"
 
 
 def test_links_to_chapters_point_at_pages():
-    page = ('<a href="01_delta.ipynb">one</a> <a href="01_delta.ipynb#Sec-1">sec</a> '
-            '<a href="07_duct.ipynb">seven</a> <a href="https://example.org/a.ipynb">out</a>')
+    page = (
+        '<a href="01_delta.ipynb">one</a> <a href="01_delta.ipynb#Sec-1">sec</a> '
+        '<a href="07_duct.ipynb">seven</a> <a href="https://example.org/a.ipynb">out</a>'
+    )
     out = edition.rewrite_links(page, {"01_delta.ipynb"})
     assert '<a href="01_delta.html">one</a>' in out
     assert '<a href="01_delta.html#Sec-1">sec</a>' in out
@@ -67,11 +73,15 @@ def test_links_to_chapters_point_at_pages():
 
 
 def test_overview_rows_get_record_anchors_and_missing_records_are_appended():
-    recs = (paper.Record(id="eq:1", section="2", statement="a"),
-            paper.Record(id="eq:8'", section="2", statement="b"),
-            paper.Record(id="fig:1", section="3", statement="c < d"))
-    page = ("<main><table><tbody><tr>\n<td><code>eq:1</code></td><td>2</td></tr>"
-            "<tr><td><code>eq:8&#x27;</code></td></tr></tbody></table></main>")
+    recs = (
+        paper.Record(id="eq:1", section="2", statement="a"),
+        paper.Record(id="eq:8'", section="2", statement="b"),
+        paper.Record(id="fig:1", section="3", statement="c < d"),
+    )
+    page = (
+        "<main><table><tbody><tr>\n<td><code>eq:1</code></td><td>2</td></tr>"
+        "<tr><td><code>eq:8&#x27;</code></td></tr></tbody></table></main>"
+    )
     out, missing = edition.anchor_records(page, recs)
     assert '<tr class="edition-record" id="record-eq-1">' in out
     assert '<tr class="edition-record" id="record-eq-8-prime">' in out
@@ -100,16 +110,33 @@ def tiny(tmp_path_factory):
     book = root / "book"
     book.mkdir()
     (book / "data.txt").write_text("3\n")
-    _notebook(book / "00_intro.ipynb", [
-        ("md", "# Intro to *tiny*\n\nSee [the plot](01_plot.ipynb#A-plot) and $x^2$ and\n\n"
-               "$$\\int_0^1 x\\,dx = \\tfrac12 \\tag{1}$$"),
-        ("code", "from pathlib import Path\nn = int(Path('data.txt').read_text())  # cwd is book/\nn"),
-    ])
-    _notebook(book / "01_plot.ipynb", [
-        ("md", "# A plot\n\nBack to the [intro](00_intro.ipynb)."),
-        ("code", "import matplotlib.pyplot as plt\nfig, ax = plt.subplots()\nax.plot([0, 1], [0, 1])\n"
-                 "ax.set_xlabel('x (dimensionless)')\nplt.show()"),
-    ])
+    _notebook(
+        book / "00_intro.ipynb",
+        [
+            (
+                "md",
+                "# Intro to *tiny*\n\nSee [the plot](01_plot.ipynb#A-plot) and $x^2$ and\n\n"
+                "$$\\int_0^1 x\\,dx = \\tfrac12 \\tag{1}$$",
+            ),
+            (
+                "code",
+                "from pathlib import Path\n"
+                "n = int(Path('data.txt').read_text())  # cwd is book/\nn",
+            ),
+        ],
+    )
+    _notebook(
+        book / "01_plot.ipynb",
+        [
+            ("md", "# A plot\n\nBack to the [intro](00_intro.ipynb)."),
+            (
+                "code",
+                "import matplotlib.pyplot as plt\nfig, ax = plt.subplots()\n"
+                "ax.plot([0, 1], [0, 1])\n"
+                "ax.set_xlabel('x (dimensionless)')\nplt.show()",
+            ),
+        ],
+    )
     out = root / "html"
     lines = []
     manifest = edition.build_html(book, out, jobs=2, timeout=60, log=lines.append)
@@ -118,9 +145,15 @@ def tiny(tmp_path_factory):
 
 def test_tiny_build_has_contents_pages_and_manifest(tiny):
     out, manifest = tiny["out"], tiny["manifest"]
-    assert sorted(p.name for p in out.glob("*.html")) == ["00_intro.html", "01_plot.html", "index.html"]
+    assert sorted(p.name for p in out.glob("*.html")) == [
+        "00_intro.html",
+        "01_plot.html",
+        "index.html",
+    ]
     index = (out / "index.html").read_text(encoding="utf-8")
-    assert re.search(r'<a href="00_intro.html">Intro to tiny</a>.*<a href="01_plot.html">A plot</a>', index, re.S)
+    assert re.search(
+        r'<a href="00_intro.html">Intro to tiny</a>.*<a href="01_plot.html">A plot</a>', index, re.S
+    )
     assert json.loads((out / edition.MANIFEST).read_text()) == manifest
     assert [c["title"] for c in manifest["chapters"]] == ["Intro to tiny", "A plot"]
     assert [c["figures"] for c in manifest["chapters"]] == [0, 1]
@@ -142,7 +175,9 @@ def test_tiny_pages_hold_outputs_links_and_local_mathjax(tiny):
     assert (out / "mathjax" / "MathJax.js").is_file()
     for page in (intro, plot, (out / "index.html").read_text(encoding="utf-8")):
         assert 'src="mathjax/MathJax.js?config=' in page
-        external = re.findall(r'<(?:script|link|img)\b[^>]*\b(?:src|href)="(?:https?:)?//[^"]*"', page)
+        external = re.findall(
+            r'<(?:script|link|img)\b[^>]*\b(?:src|href)="(?:https?:)?//[^"]*"', page
+        )
         assert not external, external
         assert "require.min.js" not in page and "mermaid" not in page.lower()
 
@@ -159,8 +194,10 @@ def test_a_chapter_that_raises_fails_the_build_naming_chapter_and_cell(tmp_path,
     book = tmp_path / "book"
     book.mkdir()
     _notebook(book / "00_fine.ipynb", [("md", "# Fine"), ("code", "1 + 1")])
-    _notebook(book / "01_broken.ipynb", [("md", "# Broken"), ("code", "x = 1"),
-                                         ("code", "y = 2\nassert x == y, 'x is not y'")])
+    _notebook(
+        book / "01_broken.ipynb",
+        [("md", "# Broken"), ("code", "x = 1"), ("code", "y = 2\nassert x == y, 'x is not y'")],
+    )
     out = tmp_path / "html"
     assert edition.main(["html", "--book", str(book), "--out", str(out), "--timeout", "60"]) == 1
     err = capsys.readouterr().err
