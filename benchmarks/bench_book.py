@@ -18,6 +18,7 @@ os.environ["OMP_NUM_THREADS"] = "1"
 
 import argparse  # noqa: E402
 import glob  # noqa: E402
+import re  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
@@ -56,7 +57,8 @@ def execute(path, max_code_cells=None, timeout=600):
             try:
                 client.execute_cell(nb.cells[i], i)
             except Exception as exc:  # CellExecutionError, timeouts
-                error = f"cell {i}: {type(exc).__name__}: {str(exc).strip().splitlines()[-1][:100]}"
+                last = re.sub(r"\x1b\[[0-9;]*m", "", str(exc)).strip().splitlines()[-1]
+                error = f"cell {i}: {type(exc).__name__}: {last[:100]}"
                 cell_times.append(time.perf_counter() - t)
                 break
             cell_times.append(time.perf_counter() - t)

@@ -125,6 +125,17 @@ def main(argv=None):
     print("target (at equal wall time, collocation at least as accurate as scikit-fem P1): "
           + ("MET" if met and inside_any else "NOT met" if inside_any else
              "not decided (no collocation time inside the P1 range)"))
+    for order in (2, 3):
+        mine = [r for r in cmp_rows if r[0] == f"collocation m={order}"]
+        # the cheapest run from which on every finer collocation run is as accurate as P1
+        tail = next((k for k in range(len(mine)) if all(r[-1].startswith("yes") for r in mine[k:])), None)
+        if tail is None:
+            print(f"  m={order}: less accurate than P1 at equal time at the finest level too")
+        elif tail == 0:
+            print(f"  m={order}: as accurate as P1 at equal time at every level")
+        else:
+            print(f"  m={order}: as accurate as P1 at equal time from Δx = {mine[tail][1]:.4g} "
+                  f"(wall {mine[tail][2]:.2f} s) on; less accurate below")
     return 0
 
 

@@ -10,16 +10,17 @@ solution (meshfree_lab.sph.riemann.exact, the same reference for both).
   the time is the integration's own (``result.wall_time``), the step count
   ``result.steps``.
 * PySPH: its example ``pysph.examples.gas_dynamics.sod_shocktube`` run unchanged by its own
-  application runner in a subprocess (default scheme ADKE, fixed Δt = 1e-4, h/Δx = 1.2,
+  Application (``SodShockTube().run()``, as its ``__main__`` does minus the plotting
+  ``post_process``) in a subprocess (default scheme ADKE, fixed Δt = 1e-4, h/Δx = 1.2,
   mirror domain), ``--nl`` left particles (N = 9/8 nl), ``--tf 0.2``, output to a temporary
   folder, read back with ``pysph.solver.utils.load``; the time is the solver's run time
   that PySPH logs (its generated extension is compiled, and cached, by an untimed warm-up
   run first); the subprocess wall time is printed too.  Its default is nl = 640
   (720 particles, 1500 steps to its default tf = 0.15).
 
-    python benchmarks/bench_sph.py            # N = 360, 720, 1440 (about 2 minutes)
+    python benchmarks/bench_sph.py            # N = 360, 720, 1440, 2880 (about 5 minutes)
     python benchmarks/bench_sph.py --quick    # N = 72, t = 0.05 (a few seconds)
-    python benchmarks/bench_sph.py --sizes 360 720 1440 2880
+    python benchmarks/bench_sph.py --sizes 720 2880 5760 --repeat 1
 """
 
 import os
@@ -68,7 +69,10 @@ def pysph_available():
 def run_pysph(nl, t_end, workdir):
     """Run the PySPH example in a subprocess; returns n, steps, solver time, wall, L1, t."""
     out = os.path.join(workdir, f"nl{nl}")
-    cmd = [sys.executable, "-m", EXAMPLE, "--nl", str(nl), "--tf", str(t_end), "-d", out,
+    # the example's own Application, run as its __main__ does, without its post_process()
+    # (plots; in pysph 1.0b2 it also calls a Riemann solver that fails under NumPy 2)
+    driver = f"from {EXAMPLE} import SodShockTube; SodShockTube().run()"
+    cmd = [sys.executable, "-c", driver, "--nl", str(nl), "--tf", str(t_end), "-d", out,
            "--pfreq", "1000000"]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir)
@@ -101,7 +105,7 @@ def run_pysph(nl, t_end, workdir):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_args(ap, "N = 72 to t = 0.05")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[360, 720, 1440],
+    ap.add_argument("--sizes", type=int, nargs="+", default=[360, 720, 1440, 2880],
                     help="particle counts (multiples of 9: PySPH places N = 9/8 nl)")
     ap.add_argument("--t-end", type=float, default=0.2)
     ap.add_argument("--no-peer", action="store_true", help="run our side only")
