@@ -266,8 +266,20 @@ def tab(browser, site):
 
 
 def _open(tab, url):
+    """Load a page of the edition and wait until MathJax has typeset it."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
     tab.page.goto(url, wait_until="load")
-    tab.page.wait_for_function(_MATHJAX_DONE, timeout=60_000)
+    # MathJax.js is a blocking script in <head>: after "load" it is there or it failed
+    if not tab.page.evaluate("() => !!(window.MathJax && window.MathJax.Hub)"):
+        pytest.fail(f"{url}: MathJax did not load; " + "; ".join(tab.problems), pytrace=False)
+    try:
+        tab.page.wait_for_function(_MATHJAX_DONE, timeout=60_000)
+    except PlaywrightTimeout:
+        pytest.fail(
+            f"{url}: MathJax did not finish typesetting within 60 s; " + "; ".join(tab.problems),
+            pytrace=False,
+        )
 
 
 def _image_checks(page, selector):
