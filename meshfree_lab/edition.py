@@ -25,6 +25,12 @@ them sees no figures.  This module builds editions of the book from those source
     behind nbconvert's ``ExecutePreprocessor``.  A chapter that raises fails the build:
     the exit status is 1 and the message names the chapter, the cell and the error.
 
+``student``
+    The student edition: every chapter with the cells tagged ``solution`` removed by
+    nbconvert's ``TagRemovePreprocessor`` (no hand-written notebook rewriting), all other
+    cells kept as they are, written to ``build/student/`` as notebooks without outputs.
+    The exercises' check cells then check the student's own answers.
+
 Adding a command
     Each command is a pair ``_add_<name>(subparsers)`` / ``_run_<name>(args)`` registered
     in ``COMMANDS``.  The shared pieces are :func:`chapters` (discovery and titles),
@@ -59,6 +65,7 @@ __all__ = [
     "execute",
     "html_exporter",
     "build_html",
+    "build_student",
     "main",
     "ROOT",
     "BOOK",
@@ -756,7 +763,75 @@ def build_html(book=BOOK, out=ROOT / "build" / "html", jobs=2, timeout=300, only
     return manifest
 
 
+SOLUTION_TAG = "solution"
+STUDENT_MANIFEST = "student.json"
+
+
+def build_student(book=BOOK, out=ROOT / "build" / "student", tag=SOLUTION_TAG, log=print):
+    """Build the student edition: the chapters without their ``solution`` cells.
+
+    Parameters
+    ----------
+    book : path-like
+        Folder of the chapters (``*.ipynb``).
+    out : path-like
+        Output folder; replaced if it holds an earlier student edition.
+    tag : str
+        Cells carrying this tag are removed.
+
+    Returns
+    -------
+    dict
+        Per chapter: cells kept and solution cells removed (also written to
+        ``out/student.json``).
+    """
+    import nbformat
+    from nbconvert.exporters import NotebookExporter
+    from nbconvert.preprocessors import TagRemovePreprocessor
+
+    chapter_list = chapters(book)
+    if not chapter_list:
+        raise ValueError(f"book={str(book)!r} has no *.ipynb chapters")
+    out = Path(out)
+    if out.exists() and not (out / STUDENT_MANIFEST).is_file() and any(out.iterdir()):
+        raise ValueError(f"out={str(out)!r} exists and is not a student edition; pass a new folder")
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    remove = TagRemovePreprocessor(remove_cell_tags={tag}, enabled=True)
+    exporter = NotebookExporter(preprocessors=[remove])
+    manifest = {"tag": tag, "chapters": []}
+    for ch in chapter_list:
+        nb = nbformat.read(ch.path, as_version=4)
+        body, _ = exporter.from_notebook_node(nb)
+        (out / ch.notebook).write_text(body, encoding="utf-8")
+        kept = len(nbformat.reads(body, as_version=4).cells)
+        removed = len(nb.cells) - kept
+        manifest["chapters"].append({"notebook": ch.notebook, "cells": kept, "removed": removed})
+        log(f"  {ch.notebook:40s} {removed:2d} solution cell(s) removed, {kept} kept")
+    (out / STUDENT_MANIFEST).write_text(json.dumps(manifest, indent=1), encoding="utf-8")
+    log(f"student edition of {len(chapter_list)} chapters in {out}")
+    return manifest
+
+
 # --------------------------------------------------------------------------- CLI
+def _add_student(sub):
+    p = sub.add_parser(
+        "student",
+        help="build the student edition (solution cells removed) into build/student/",
+        description="Copy every chapter without the cells tagged 'solution'.",
+    )
+    p.add_argument("--book", type=Path, default=BOOK, help="folder of the chapters (default: book/)")
+    p.add_argument("--out", type=Path, default=ROOT / "build" / "student",
+                   help="output folder (default: build/student/)")
+    return p
+
+
+def _run_student(args):
+    build_student(args.book, args.out)
+    return 0
+
+
 def _add_html(sub):
     p = sub.add_parser(
         "html",
@@ -791,7 +866,7 @@ def _run_html(args):
     return 0
 
 
-COMMANDS = {"html": (_add_html, _run_html)}
+COMMANDS = {"html": (_add_html, _run_html), "student": (_add_student, _run_student)}
 
 
 def main(argv=None):

@@ -25,7 +25,9 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass
 
-__all__ = ["Record", "REGISTRY", "VERDICTS", "record", "records", "counts", "resolve", "CITATION"]
+__all__ = [
+    "Record", "REGISTRY", "VERDICTS", "record", "records", "counts", "resolve", "as_markdown", "CITATION",
+]
 
 VERDICTS = ("todo", "holds", "holds-with-convention", "erratum")
 
@@ -138,3 +140,11 @@ def resolve(dotted):
             obj = getattr(obj, attr)
         return obj
     raise ImportError(f"cannot import {dotted!r}")
+
+
+_MARKDOWN_SPECIAL = str.maketrans({c: "\\" + c for c in "\\`*_[]|<>$#"})
+
+
+def as_markdown(text):
+    """Escape a record's plain text for a Markdown cell or table (|x|, Ψ_I, [13], $ stay literal)."""
+    return str(text).translate(_MARKDOWN_SPECIAL)
