@@ -30,7 +30,10 @@ BUDGET_S = 60.0
 
 
 def execute(path, max_code_cells=None, timeout=600):
-    """Execute one notebook; returns (n code cells, start-up s, cells s, slowest cell s, index, error)."""
+    """Execute one notebook.
+
+    Returns (code cells, kernel start-up s, cells s, slowest cell s, its index, error or None).
+    """
     import nbformat
     from nbclient import NotebookClient
 
@@ -45,8 +48,9 @@ def execute(path, max_code_cells=None, timeout=600):
             kept.append(cell)
         nb.cells = kept
     code = [i for i, c in enumerate(nb.cells) if c.cell_type == "code"]
-    client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
-                            resources={"metadata": {"path": BOOK}})
+    client = NotebookClient(
+        nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": BOOK}}
+    )
     cell_times = []
     error = None
     t0 = time.perf_counter()
@@ -63,15 +67,28 @@ def execute(path, max_code_cells=None, timeout=600):
                 break
             cell_times.append(time.perf_counter() - t)
     slow = max(range(len(cell_times)), key=cell_times.__getitem__) if cell_times else None
-    return (len(code), t_start, sum(cell_times), cell_times[slow] if cell_times else 0.0,
-            code[slow] if slow is not None else None, error)
+    return (
+        len(code),
+        t_start,
+        sum(cell_times),
+        cell_times[slow] if cell_times else 0.0,
+        code[slow] if slow is not None else None,
+        error,
+    )
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("chapters", nargs="*", help="substrings of the notebook file names (default: all)")
-    ap.add_argument("--quick", action="store_true",
-                    help="execute only the first two code cells of the first chapter (the smoke test)")
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "chapters", nargs="*", help="substrings of the notebook file names (default: all)"
+    )
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help="execute only the first two code cells of the first chapter (the smoke test)",
+    )
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per cell")
     args = ap.parse_args(argv)
     files = sorted(glob.glob(os.path.join(BOOK, "*.ipynb")))
@@ -83,27 +100,58 @@ def main(argv=None):
         print(f"no notebook matched in {BOOK}", file=sys.stderr)
         return 2
 
-    print_machine("Execution time of the book's chapters (nbclient, cwd book/)",
-                  peers=("nbclient", "nbconvert", "ipykernel", "matplotlib", "scikit-fem", "sympy"))
+    print_machine(
+        "Execution time of the book's chapters (nbclient, cwd book/)",
+        peers=("nbclient", "nbconvert", "ipykernel", "matplotlib", "scikit-fem", "sympy"),
+    )
     rows, total, failed = [], 0.0, []
     for path in files:
         name = os.path.basename(path)
         n, t_start, t_cells, t_slow, i_slow, err = execute(
-            path, max_code_cells=2 if args.quick else None, timeout=args.timeout)
+            path, max_code_cells=2 if args.quick else None, timeout=args.timeout
+        )
         wall = t_start + t_cells
         total += wall
         status = "error: " + err if err else ("over budget" if wall > BUDGET_S else "ok")
         if err:
             failed.append(name)
-        rows.append([name + (" (2 cells)" if args.quick else ""), n, t_start, t_cells,
-                     f"{t_slow:.2f} (cell {i_slow})", wall, status])
+        rows.append(
+            [
+                name + (" (2 cells)" if args.quick else ""),
+                n,
+                t_start,
+                t_cells,
+                f"{t_slow:.2f} (cell {i_slow})",
+                wall,
+                status,
+            ]
+        )
         print(f"  {name}: {wall:.1f} s", flush=True)
-    rows.append(["total", sum(r[1] for r in rows), sum(r[2] for r in rows), sum(r[3] for r in rows),
-                 "", total, f"{len(failed)} failed" if failed else "ok"])
+    rows.append(
+        [
+            "total",
+            sum(r[1] for r in rows),
+            sum(r[2] for r in rows),
+            sum(r[3] for r in rows),
+            "",
+            total,
+            f"{len(failed)} failed" if failed else "ok",
+        ]
+    )
     print()
-    print_table([("chapter", ""), ("code cells", "d"), ("kernel start s", ".2f"), ("cells s", ".2f"),
-                 ("slowest cell s", ""), ("total s", ".2f"), ("status", "")], rows,
-                title=f"chapter execution times (budget {BUDGET_S:.0f} s each)")
+    print_table(
+        [
+            ("chapter", ""),
+            ("code cells", "d"),
+            ("kernel start s", ".2f"),
+            ("cells s", ".2f"),
+            ("slowest cell s", ""),
+            ("total s", ".2f"),
+            ("status", ""),
+        ],
+        rows,
+        title=f"chapter execution times (budget {BUDGET_S:.0f} s each)",
+    )
     return 1 if failed else 0
 
 

@@ -23,8 +23,8 @@ import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
-
 from common import print_machine, print_table, time_call  # noqa: E402
+
 from meshfree_lab.problems import PROBES, duct_flow  # noqa: E402
 from meshfree_lab.rates import fit_rate  # noqa: E402
 from meshfree_lab.reference import fem  # noqa: E402
@@ -51,10 +51,19 @@ def equal_time_error(t_query, times, errors):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--size", type=int, default=2, help="refinement levels beyond the base (default 2)")
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--size", type=int, default=2, help="refinement levels beyond the base (default 2)"
+    )
     ap.add_argument("--quick", action="store_true", help="coarse levels only (a few seconds)")
-    ap.add_argument("--repeat", type=int, default=1, help="timed runs per point, the minimum is kept (default 1)")
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="timed runs per point, the minimum is kept (default 1)",
+    )
     args = ap.parse_args(argv)
     levels = 2 if args.quick else 4 + args.size
 
@@ -63,8 +72,10 @@ def main(argv=None):
     ref_n = 64 if args.quick else 128
     ref = fem.duct_flow(ref_n, element="P2")
     psi_ref = ref.psi(PROBES)
-    print(f"reference: scikit-fem P2 (curved), n = {ref_n}, {ref.n_dofs} dofs, "
-          f"{time.perf_counter() - t:.2f} s\n")
+    print(
+        f"reference: scikit-fem P2 (curved), n = {ref_n}, {ref.n_dofs} dofs, "
+        f"{time.perf_counter() - t:.2f} s\n"
+    )
     rows, curves = [], {}
 
     def report(name, res, unknowns, psi, u_top, wall):
@@ -85,22 +96,36 @@ def main(argv=None):
             h = 0.1 / 2 ** (k * 0.5) if not args.quick else 0.1 / 2**k
             tm = time_call(colloc, h, order, repeat=args.repeat)
             flow, psi = tm.result
-            report(f"collocation m={order}", h, len(flow.nodes), psi, flow.velocity(TOP)[0, 0], tm.min)
+            report(
+                f"collocation m={order}", h, len(flow.nodes), psi, flow.velocity(TOP)[0, 0], tm.min
+            )
     t_colloc = max(w for name, data in curves.items() for _, _, w in data)
     for element in ("P1", "P2"):
         k = 0
         # P1 is refined further until its wall time covers the slowest collocation run, so
         # that the equal-time comparison below interpolates instead of extrapolating
-        while k < levels or (element == "P1" and curves["scikit-fem P1"][-1][2] < t_colloc
-                             and k < levels + 8):
+        while k < levels or (
+            element == "P1" and curves["scikit-fem P1"][-1][2] < t_colloc and k < levels + 8
+        ):
             n = int(round(8 * 2 ** (k * 0.5))) if not args.quick else 8 * 2**k
             tm = time_call(fem_solve, n, element, repeat=args.repeat)
             sol, psi = tm.result
-            report(f"scikit-fem {element}", 2.0 / n, sol.n_dofs, psi, sol.velocity(TOP)[0, 0], tm.min)
+            report(
+                f"scikit-fem {element}", 2.0 / n, sol.n_dofs, psi, sol.velocity(TOP)[0, 0], tm.min
+            )
             k += 1
-    print_table([("method", ""), ("resolution", ".4g"), ("unknowns", "d"),
-                 ("max |ψ−ψ_ref| probes", ".3e"), ("u(0, 0.5)", ".4f"), ("wall s", ".3f")], rows,
-                title="error at the probes against unknowns and wall time (nodes/mesh to solution)")
+    print_table(
+        [
+            ("method", ""),
+            ("resolution", ".4g"),
+            ("unknowns", "d"),
+            ("max |ψ−ψ_ref| probes", ".3e"),
+            ("u(0, 0.5)", ".4f"),
+            ("wall s", ".3f"),
+        ],
+        rows,
+        title="error at the probes against unknowns and wall time (nodes/mesh to solution)",
+    )
     if levels >= 3:
         print("fitted rates of the probe error against the resolution (Δx or h = 2/n):")
         for name, data in curves.items():
@@ -116,26 +141,56 @@ def main(argv=None):
             e_p1, inside = equal_time_error(wall, t1, e1)
             ok = e <= e_p1
             met &= ok or not inside
-            cmp_rows.append([f"collocation m={order}", h, wall, e, e_p1, e_p1 / e,
-                             ("yes" if ok else "no") + ("" if inside else " (P1 extrapolated)")])
-    print_table([("method", ""), ("Δx", ".4g"), ("wall s", ".3f"), ("error", ".3e"),
-                 ("P1 error at same time", ".3e"), ("P1/colloc error", ".2f"), ("as accurate", "")],
-                cmp_rows, title="equal wall time: P1 error interpolated on its error-vs-time curve")
+            cmp_rows.append(
+                [
+                    f"collocation m={order}",
+                    h,
+                    wall,
+                    e,
+                    e_p1,
+                    e_p1 / e,
+                    ("yes" if ok else "no") + ("" if inside else " (P1 extrapolated)"),
+                ]
+            )
+    print_table(
+        [
+            ("method", ""),
+            ("Δx", ".4g"),
+            ("wall s", ".3f"),
+            ("error", ".3e"),
+            ("P1 error at same time", ".3e"),
+            ("P1/colloc error", ".2f"),
+            ("as accurate", ""),
+        ],
+        cmp_rows,
+        title="equal wall time: P1 error interpolated on its error-vs-time curve",
+    )
     inside_any = any("extrapolated" not in r[-1] for r in cmp_rows)
-    print("target (at equal wall time, collocation at least as accurate as scikit-fem P1): "
-          + ("MET" if met and inside_any else "NOT met" if inside_any else
-             "not decided (no collocation time inside the P1 range)"))
+    print(
+        "target (at equal wall time, collocation at least as accurate as scikit-fem P1): "
+        + (
+            "MET"
+            if met and inside_any
+            else "NOT met"
+            if inside_any
+            else "not decided (no collocation time inside the P1 range)"
+        )
+    )
     for order in (2, 3):
         mine = [r for r in cmp_rows if r[0] == f"collocation m={order}"]
         # the cheapest run from which on every finer collocation run is as accurate as P1
-        tail = next((k for k in range(len(mine)) if all(r[-1].startswith("yes") for r in mine[k:])), None)
+        tail = next(
+            (k for k in range(len(mine)) if all(r[-1].startswith("yes") for r in mine[k:])), None
+        )
         if tail is None:
             print(f"  m={order}: less accurate than P1 at equal time at the finest level too")
         elif tail == 0:
             print(f"  m={order}: as accurate as P1 at equal time at every level")
         else:
-            print(f"  m={order}: as accurate as P1 at equal time from Δx = {mine[tail][1]:.4g} "
-                  f"(wall {mine[tail][2]:.2f} s) on; less accurate below")
+            print(
+                f"  m={order}: as accurate as P1 at equal time from Δx = {mine[tail][1]:.4g} "
+                f"(wall {mine[tail][2]:.2f} s) on; less accurate below"
+            )
     return 0
 
 

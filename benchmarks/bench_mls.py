@@ -37,9 +37,9 @@ import argparse  # noqa: E402
 import sys  # noqa: E402
 
 import numpy as np  # noqa: E402
+from common import add_common_args, print_machine, print_table, time_call  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 
-from common import add_common_args, print_machine, print_table, time_call  # noqa: E402
 from meshfree_lab.mls import shape_functions  # noqa: E402
 
 ALPHAS = ((0, 0), (1, 0), (0, 1), (2, 0), (0, 2))
@@ -78,7 +78,7 @@ def field(x):
 
 
 def errors(x, lap, grad):
-    """(max, RMS) of the Laplacian error and max gradient error at points > 0.1 from the boundary."""
+    """(max, RMS) Laplacian error and max gradient error at points > 0.1 from the boundary."""
     _, g_ex, lap_ex = field(x)
     inner = np.all((x > 0.1) & (x < 0.9), axis=1)
     e = lap[inner] - lap_ex[inner]
@@ -95,8 +95,11 @@ class Compadre:
         self.pc = pycompadre
         self.kokkos = pycompadre.KokkosParser()
         T = pycompadre.TargetOperation
-        self.targets = (T.ScalarPointEvaluation, T.GradientOfScalarPointEvaluation,
-                        T.LaplacianOfScalarPointEvaluation)
+        self.targets = (
+            T.ScalarPointEvaluation,
+            T.GradientOfScalarPointEvaluation,
+            T.LaplacianOfScalarPointEvaluation,
+        )
 
     def build(self, x, eps):
         """Points → GMLS stencils (value, gradient, Laplacian); returns (gmls, helper)."""
@@ -119,7 +122,9 @@ class Compadre:
     def apply(self, helper, u):
         T = self.pc.TargetOperation
         lap = np.asarray(helper.applyStencil(u, T.LaplacianOfScalarPointEvaluation)).ravel()
-        grad = np.asarray(helper.applyStencil(u, T.GradientOfScalarPointEvaluation)).reshape(len(u), 2)
+        grad = np.asarray(helper.applyStencil(u, T.GradientOfScalarPointEvaluation)).reshape(
+            len(u), 2
+        )
         return lap, grad
 
     def calibrate(self, x, target_mean, eps0=1.6):
@@ -133,20 +138,28 @@ class Compadre:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     add_common_args(ap, "N = 2000")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000], help="numbers of points")
+    ap.add_argument(
+        "--sizes", type=int, nargs="+", default=[10_000, 100_000], help="numbers of points"
+    )
     args = ap.parse_args(argv)
     sizes = [2000] if args.quick else args.sizes
     repeat = 1 if args.quick else args.repeat
 
-    print_machine("MLS operators (order 2): meshfree_lab.mls vs pycompadre GMLS", peers=("pycompadre",))
+    print_machine(
+        "MLS operators (order 2): meshfree_lab.mls vs pycompadre GMLS", peers=("pycompadre",)
+    )
     try:
         peer = Compadre()
     except Exception as exc:  # ImportError, or a Kokkos start-up failure
         peer = None
-        print(f"pycompadre is not available ({type(exc).__name__}: {exc}); "
-              f"install it with `pip install pycompadre` (or the `bench` extra). Our side only.\n")
+        print(
+            f"pycompadre is not available ({type(exc).__name__}: {exc}); "
+            f"install it with `pip install pycompadre` (or the `bench` extra). Our side only.\n"
+        )
 
     rows, verdicts = [], []
     for n in sizes:
@@ -159,8 +172,20 @@ def main(argv=None):
         lap = ops["lap"] @ u
         grad = np.column_stack([ops[(1, 0)] @ u, ops[(0, 1)] @ u])
         e_ours = errors(x, lap, grad)
-        rows.append(["meshfree_lab fast MLS", n, f"c={C_OURS}", cnt.mean(), int(cnt.min()), t_ours.min,
-                     t_ours.median, t_app.min, *e_ours, None])
+        rows.append(
+            [
+                "meshfree_lab fast MLS",
+                n,
+                f"c={C_OURS}",
+                cnt.mean(),
+                int(cnt.min()),
+                t_ours.min,
+                t_ours.median,
+                t_app.min,
+                *e_ours,
+                None,
+            ]
+        )
         if peer is not None:
             eps = peer.calibrate(x, cnt.mean())
             t_peer = time_call(peer.build, x, eps, repeat=repeat)
@@ -169,22 +194,53 @@ def main(argv=None):
             t_papp = time_call(lambda: peer.apply(helper, u)[0], repeat=max(repeat, 5))
             e_peer = errors(x, *peer.apply(helper, u))
             ratio = t_peer.min / t_ours.min
-            rows.append(["pycompadre GMLS", n, f"eps={eps:.3f}", pc_cnt.mean(), int(pc_cnt.min()),
-                         t_peer.min, t_peer.median, t_papp.min, *e_peer, ratio])
+            rows.append(
+                [
+                    "pycompadre GMLS",
+                    n,
+                    f"eps={eps:.3f}",
+                    pc_cnt.mean(),
+                    int(pc_cnt.min()),
+                    t_peer.min,
+                    t_peer.median,
+                    t_papp.min,
+                    *e_peer,
+                    ratio,
+                ]
+            )
             faster = ratio > 1.0
             accurate = e_ours[0] <= e_peer[0] and e_ours[1] <= e_peer[1]
             verdicts.append(
-                f"N = {n}: ours {'faster' if faster else 'slower'} (pycompadre/ours time = {ratio:.2f}), "
+                f"N = {n}: ours {'faster' if faster else 'slower'} "
+                f"(pycompadre/ours time = {ratio:.2f}), "
                 f"Laplacian error max {e_ours[0]:.3g} vs {e_peer[0]:.3g}, RMS {e_ours[1]:.3g} vs "
-                f"{e_peer[1]:.3g} -> target {'MET' if faster and accurate else 'NOT met'}")
-    cols = [("method", ""), ("N", "d"), ("radius", ""), ("mean nbrs", ".1f"), ("min nbrs", "d"),
-            ("build min s", ".3f"), ("build med s", ".3f"), ("apply Δ s", ".2e"),
-            ("Δu max err", ".3e"), ("Δu RMS err", ".3e"), ("∇u max err", ".2e"),
-            ("time ratio peer/ours", ".2f")]
-    print_table(cols, rows, title=f"points → value/gradient/Laplacian operators, {repeat} repeat(s), "
-                                  "errors at points > 0.1 from the boundary")
+                f"{e_peer[1]:.3g} -> target {'MET' if faster and accurate else 'NOT met'}"
+            )
+    cols = [
+        ("method", ""),
+        ("N", "d"),
+        ("radius", ""),
+        ("mean nbrs", ".1f"),
+        ("min nbrs", "d"),
+        ("build min s", ".3f"),
+        ("build med s", ".3f"),
+        ("apply Δ s", ".2e"),
+        ("Δu max err", ".3e"),
+        ("Δu RMS err", ".3e"),
+        ("∇u max err", ".2e"),
+        ("time ratio peer/ours", ".2f"),
+    ]
+    print_table(
+        cols,
+        rows,
+        title=f"points → value/gradient/Laplacian operators, {repeat} repeat(s), "
+        "errors at points > 0.1 from the boundary",
+    )
     if peer is None:
-        print("target (faster than pycompadre at equal or better accuracy): not evaluated, peer missing")
+        print(
+            "target (faster than pycompadre at equal or better accuracy): "
+            "not evaluated, peer missing"
+        )
     for v in verdicts:
         print(v)
     return 0

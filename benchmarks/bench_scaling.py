@@ -18,7 +18,7 @@ Stages
   ρ = 3Δx, sparse LU), split into assembly and LU solve; the max nodal error is printed.
 
     python benchmarks/bench_scaling.py            # search/assembly to 1e6, solve to 2.5e5
-    python benchmarks/bench_scaling.py --quick    # N = 1e3 and 4e3 (a few seconds)
+    python benchmarks/bench_scaling.py --quick    # N = 500 and 2000 (a few seconds)
     python benchmarks/bench_scaling.py --max-n 1e5 --max-solve-n 4e4
 """
 
@@ -35,7 +35,6 @@ import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
-
 from common import add_common_args, fit_exponent, print_machine, print_table  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -49,6 +48,7 @@ def _maxrss_mb():
 def worker(stage, n, repeat):
     """Run one stage at one size in this process; returns a dict (printed as JSON)."""
     import bench_mls
+
     from meshfree_lab.neighbors import find_pairs
 
     out = {"stage": stage, "n": n}
@@ -65,7 +65,9 @@ def worker(stage, n, repeat):
             rho = bench_mls.radii(x)
 
             def fn():
-                return shape_functions(x, x, rho, order=2, derivatives=bench_mls.ALPHAS, method="fast")
+                return shape_functions(
+                    x, x, rho, order=2, derivatives=bench_mls.ALPHAS, method="fast"
+                )
     elif stage == "solve":
         from meshfree_lab.collocation import solve_poisson
         from meshfree_lab.nodes import box
@@ -105,7 +107,15 @@ def worker(stage, n, repeat):
 
 
 def run_one(stage, n, repeat, timeout):
-    cmd = [sys.executable, os.path.abspath(__file__), "--worker", stage, str(n), "--repeat", str(repeat)]
+    cmd = [
+        sys.executable,
+        os.path.abspath(__file__),
+        "--worker",
+        stage,
+        str(n),
+        "--repeat",
+        str(repeat),
+    ]
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=HERE)
     except subprocess.TimeoutExpired:
@@ -117,11 +127,19 @@ def run_one(stage, n, repeat, timeout):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_common_args(ap, "N = 1e3 and 4e3")
-    ap.add_argument("--max-n", type=float, default=1e6, help="largest N of search and assembly (default 1e6)")
-    ap.add_argument("--max-solve-n", type=float, default=2.5e5, help="largest N of the solve (default 2.5e5)")
-    ap.add_argument("--timeout", type=float, default=600.0, help="seconds per (stage, N) subprocess")
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    add_common_args(ap, "N = 500 and 2000")
+    ap.add_argument(
+        "--max-n", type=float, default=1e6, help="largest N of search and assembly (default 1e6)"
+    )
+    ap.add_argument(
+        "--max-solve-n", type=float, default=2.5e5, help="largest N of the solve (default 2.5e5)"
+    )
+    ap.add_argument(
+        "--timeout", type=float, default=600.0, help="seconds per (stage, N) subprocess"
+    )
     ap.add_argument("--worker", nargs=2, metavar=("STAGE", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
@@ -129,13 +147,15 @@ def main(argv=None):
         return 0
 
     if args.quick:
-        plan = {s: [1_000, 4_000] for s in ("search", "assembly", "solve")}
+        plan = {s: [500, 2_000] for s in ("search", "assembly", "solve")}
         repeat = 1
     else:
         repeat = args.repeat
-        plan = {"search": [n for n in SIZES if n <= args.max_n],
-                "assembly": [n for n in SIZES if n <= args.max_n],
-                "solve": [n for n in SIZES if n <= args.max_solve_n]}
+        plan = {
+            "search": [n for n in SIZES if n <= args.max_n],
+            "assembly": [n for n in SIZES if n <= args.max_n],
+            "solve": [n for n in SIZES if n <= args.max_solve_n],
+        }
     print_machine("Scaling of neighbour search, MLS assembly and collocation solve")
     rows, fits = [], []
     for stage, sizes in plan.items():
@@ -147,31 +167,87 @@ def main(argv=None):
                 print(f"  {stage} N = {n}: {r['failed']}; larger sizes skipped", flush=True)
                 break
             t = np.array(r["times"])
-            extra = (f"assembly {r['assembly']:.2f} s + LU {r['lu']:.2f} s, max err {r['error']:.2e}"
-                     if stage == "solve" else "")
-            rows.append([stage, r["n"], r["pairs"], float(t.min()), float(np.median(t)),
-                         float(t.min()) / r["n"] * 1e6, r["peak_mb"], r["peak_mb"] * 1e6 / r["n"] / 1024,
-                         extra])
+            extra = (
+                f"last run: assembly {r['assembly']:.2f} s + LU {r['lu']:.2f} s; "
+                f"max err {r['error']:.2e}"
+                if stage == "solve"
+                else ""
+            )
+            rows.append(
+                [
+                    stage,
+                    r["n"],
+                    r["pairs"],
+                    float(t.min()),
+                    float(np.median(t)),
+                    float(t.min()) / r["n"] * 1e6,
+                    r["peak_mb"],
+                    r["peak_mb"] * 1e6 / r["n"] / 1024,
+                    extra,
+                ]
+            )
             done.append(r)
-            print(f"  {stage} N = {r['n']}: {t.min():.3f} s, peak +{r['peak_mb']:.0f} MB", flush=True)
+            print(
+                f"  {stage} N = {r['n']}: {t.min():.3f} s, peak +{r['peak_mb']:.0f} MB", flush=True
+            )
         if len(done) >= 2:
             n = [d["n"] for d in done]
             tm = [min(d["times"]) for d in done]
             mem = [max(d["peak_mb"], 1e-3) for d in done]
             big = [i for i, v in enumerate(n) if v >= 10_000]
-            fit_big = fit_exponent([n[i] for i in big], [tm[i] for i in big]) if len(big) >= 2 else None
-            fits.append([stage, f"{n[0]:.0e}–{n[-1]:.0e}", fit_exponent(n, tm), fit_big,
-                         fit_exponent(n, mem)])
+            fit_big = (
+                fit_exponent([n[i] for i in big], [tm[i] for i in big]) if len(big) >= 2 else None
+            )
+            fits.append(
+                [
+                    stage,
+                    f"{n[0]:.0e}–{n[-1]:.0e}",
+                    fit_exponent(n, tm),
+                    fit_big,
+                    fit_exponent(n, mem),
+                ]
+            )
             if stage == "solve":
-                fits.append(["  solve: assembly part", "", fit_exponent(n, [d["assembly"] for d in done]),
-                             None, None])
-                fits.append(["  solve: LU part", "", fit_exponent(n, [d["lu"] for d in done]), None, None])
+                fits.append(
+                    [
+                        "  solve: assembly part",
+                        "",
+                        fit_exponent(n, [d["assembly"] for d in done]),
+                        None,
+                        None,
+                    ]
+                )
+                fits.append(
+                    ["  solve: LU part", "", fit_exponent(n, [d["lu"] for d in done]), None, None]
+                )
     print()
-    cols = [("stage", ""), ("N", "d"), ("pairs / nnz", "d"), ("min s", ".3f"), ("median s", ".3f"),
-            ("µs per node", ".2f"), ("peak +MB", ".1f"), ("kB per node", ".2f"), ("notes", "")]
-    print_table(cols, rows, title=f"time (min/median of {repeat}; one run at N >= 2.5e5) and peak RSS growth")
-    print_table([("stage", ""), ("N range", ""), ("time exponent", ".2f"), ("exp. N>=1e4", ".2f"),
-                 ("memory exponent", ".2f")], fits, title="fitted exponents p of time ≈ C N^p")
+    cols = [
+        ("stage", ""),
+        ("N", "d"),
+        ("pairs / nnz", "d"),
+        ("min s", ".3f"),
+        ("median s", ".3f"),
+        ("µs per node", ".2f"),
+        ("peak +MB", ".1f"),
+        ("kB per node", ".2f"),
+        ("notes", ""),
+    ]
+    print_table(
+        cols,
+        rows,
+        title=f"time (min/median of {repeat}; one run at N >= 2.5e5) and peak RSS growth",
+    )
+    print_table(
+        [
+            ("stage", ""),
+            ("N range", ""),
+            ("time exponent", ".2f"),
+            ("exp. N>=1e4", ".2f"),
+            ("memory exponent", ".2f"),
+        ],
+        fits,
+        title="fitted exponents p of time ≈ C N^p",
+    )
     return 0
 
 

@@ -38,8 +38,8 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
-
 from common import add_common_args, print_machine, print_table  # noqa: E402
+
 from meshfree_lab.sph import riemann, shock_tube  # noqa: E402
 from meshfree_lab.sph.shock_tube_sod import SOD_LEFT, SOD_RIGHT  # noqa: E402
 
@@ -72,8 +72,19 @@ def run_pysph(nl, t_end, workdir):
     # the example's own Application, run as its __main__ does, without its post_process()
     # (plots; in pysph 1.0b2 it also calls a Riemann solver that fails under NumPy 2)
     driver = f"from {EXAMPLE} import SodShockTube; SodShockTube().run()"
-    cmd = [sys.executable, "-c", driver, "--nl", str(nl), "--tf", str(t_end), "-d", out,
-           "--pfreq", "1000000"]
+    cmd = [
+        sys.executable,
+        "-c",
+        driver,
+        "--nl",
+        str(nl),
+        "--tf",
+        str(t_end),
+        "-d",
+        out,
+        "--pfreq",
+        "1000000",
+    ]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir)
     wall = time.perf_counter() - t0
@@ -98,15 +109,29 @@ def run_pysph(nl, t_end, workdir):
     if m:
         solver_time = float(m[-1])
     x, mass, rho = (np.asarray(pa.get(name), dtype=float) for name in ("x", "m", "rho"))
-    return dict(n=len(x), steps=steps, wall=solver_time if solver_time else wall, process=wall,
-                l1=l1_density(x, mass, rho, t), t=t, timed="solver" if solver_time else "process")
+    return dict(
+        n=len(x),
+        steps=steps,
+        wall=solver_time if solver_time else wall,
+        process=wall,
+        l1=l1_density(x, mass, rho, t),
+        t=t,
+        timed="solver" if solver_time else "process",
+    )
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     add_common_args(ap, "N = 72 to t = 0.05")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[360, 720, 1440, 2880],
-                    help="particle counts (multiples of 9: PySPH places N = 9/8 nl)")
+    ap.add_argument(
+        "--sizes",
+        type=int,
+        nargs="+",
+        default=[360, 720, 1440, 2880],
+        help="particle counts (multiples of 9: PySPH places N = 9/8 nl)",
+    )
     ap.add_argument("--t-end", type=float, default=0.2)
     ap.add_argument("--no-peer", action="store_true", help="run our side only")
     args = ap.parse_args(argv)
@@ -114,11 +139,20 @@ def main(argv=None):
     t_end = 0.05 if args.quick else args.t_end
     repeat = 1 if args.quick else args.repeat
 
-    print_machine("SPH Sod shock tube: meshfree_lab.sph vs PySPH sod_shocktube", peers=("pysph", "cython"))
+    print_machine(
+        "SPH Sod shock tube: meshfree_lab.sph vs PySPH sod_shocktube", peers=("pysph", "cython")
+    )
     peer = not args.no_peer and pysph_available()
     if not peer:
-        print("PySPH is " + ("skipped (--no-peer)" if args.no_peer else
-                             "not installed (`pip install pysph`, or the `bench` extra)") + ": our side only.\n")
+        print(
+            "PySPH is "
+            + (
+                "skipped (--no-peer)"
+                if args.no_peer
+                else "not installed (`pip install pysph`, or the `bench` extra)"
+            )
+            + ": our side only.\n"
+        )
 
     rows, ours_rows, peer_rows = [], {}, {}
     with tempfile.TemporaryDirectory(prefix="bench_sph_") as tmp:
@@ -126,27 +160,62 @@ def main(argv=None):
             try:  # compile (and cache) PySPH's generated extension outside the timings
                 t0 = time.perf_counter()
                 run_pysph(64, 0.001, tmp)
-                print(f"PySPH warm-up (code generation and compilation when not cached): "
-                      f"{time.perf_counter() - t0:.1f} s\n")
+                print(
+                    f"PySPH warm-up (code generation and compilation when not cached): "
+                    f"{time.perf_counter() - t0:.1f} s\n"
+                )
             except Exception as exc:
                 print(f"PySPH failed to run: {exc}\nOur side only.\n")
                 peer = False
         for n in sizes:
             o = run_ours(n, t_end, repeat)
             ours_rows[n] = o
-            rows.append(["meshfree_lab", o["n"], o["t"], o["steps"], o["wall"], None,
-                         o["wall"] / (o["n"] * o["steps"]) * 1e6, o["l1"], None, None])
+            rows.append(
+                [
+                    "meshfree_lab",
+                    o["n"],
+                    o["t"],
+                    o["steps"],
+                    o["wall"],
+                    None,
+                    o["wall"] / (o["n"] * o["steps"]) * 1e6,
+                    o["l1"],
+                    None,
+                    None,
+                ]
+            )
             if peer:
                 nl = int(round(n * 8 / 9))
                 p = min((run_pysph(nl, t_end, tmp) for _ in range(repeat)), key=lambda d: d["wall"])
                 peer_rows[n] = p
                 us_o = o["wall"] / (o["n"] * o["steps"])
                 us_p = p["wall"] / (p["n"] * p["steps"])
-                rows.append([f"PySPH ADKE ({p['timed']})", p["n"], p["t"], p["steps"], p["wall"],
-                             p["process"], us_p * 1e6, p["l1"], us_p / us_o, p["wall"] / o["wall"]])
-    cols = [("code", ""), ("N", "d"), ("t", ".3f"), ("steps", "d"), ("run s", ".3f"),
-            ("process s", ".2f"), ("µs/particle-step", ".3f"), ("L1 density", ".3e"),
-            ("per-step ratio PySPH/ours", ".2f"), ("run ratio PySPH/ours", ".2f")]
+                rows.append(
+                    [
+                        f"PySPH ADKE ({p['timed']})",
+                        p["n"],
+                        p["t"],
+                        p["steps"],
+                        p["wall"],
+                        p["process"],
+                        us_p * 1e6,
+                        p["l1"],
+                        us_p / us_o,
+                        p["wall"] / o["wall"],
+                    ]
+                )
+    cols = [
+        ("code", ""),
+        ("N", "d"),
+        ("t", ".3f"),
+        ("steps", "d"),
+        ("run s", ".3f"),
+        ("process s", ".2f"),
+        ("µs/particle-step", ".3f"),
+        ("L1 density", ".3e"),
+        ("per-step ratio PySPH/ours", ".2f"),
+        ("run ratio PySPH/ours", ".2f"),
+    ]
     print_table(cols, rows, title=f"Sod shock tube to t = {t_end}, best of {repeat} run(s)")
     if peer:
         for n in sizes:
@@ -154,12 +223,18 @@ def main(argv=None):
             us_o = o["wall"] / (o["n"] * o["steps"])
             us_p = p["wall"] / (p["n"] * p["steps"])
             ok_speed, ok_l1 = us_o <= us_p, o["l1"] <= p["l1"]
-            print(f"N = {n}: per particle-step ours {us_o * 1e6:.2f} µs vs PySPH {us_p * 1e6:.2f} µs "
-                  f"({'no slower' if ok_speed else f'{us_o / us_p:.1f}x slower'}), L1 {o['l1']:.3e} vs "
-                  f"{p['l1']:.3e} ({'equal or lower' if ok_l1 else 'higher'}) -> target "
-                  f"{'MET' if ok_speed and ok_l1 else 'NOT met'}")
+            print(
+                f"N = {n}: per particle-step ours {us_o * 1e6:.2f} µs vs PySPH {us_p * 1e6:.2f} µs "
+                f"({'no slower' if ok_speed else f'{us_o / us_p:.1f}x slower'}), "
+                f"L1 {o['l1']:.3e} vs "
+                f"{p['l1']:.3e} ({'equal or lower' if ok_l1 else 'higher'}) -> target "
+                f"{'MET' if ok_speed and ok_l1 else 'NOT met'}"
+            )
     else:
-        print("target (no slower than PySPH per particle-step at equal or lower L1): not evaluated, peer missing")
+        print(
+            "target (no slower than PySPH per particle-step at equal or lower L1): "
+            "not evaluated, peer missing"
+        )
     return 0
 
 

@@ -71,8 +71,10 @@ def _blas():
         name = lib.get("internal_api", lib.get("prefix", "?"))
         arch = lib.get("architecture", "-")
         where = os.path.basename(os.path.dirname(lib.get("filepath", "")))
-        out.append(f"{name} {lib.get('version', '?')} ({arch} kernel, {lib.get('num_threads')} "
-                   f"thread(s), {where})")
+        out.append(
+            f"{name} {lib.get('version', '?')} ({arch} kernel, {lib.get('num_threads')} "
+            f"thread(s), {where})"
+        )
     return out or ["no BLAS library loaded"]
 
 
@@ -189,7 +191,11 @@ def print_table(columns, rows, title=None):
     print("  ".join(line))
     print("  ".join("-" * w for w in widths))
     for r in cells:
-        print("  ".join(f"{v:<{w}}" if c == 0 else f"{v:>{w}}" for c, (v, w) in enumerate(zip(r, widths))))
+        print(
+            "  ".join(
+                f"{v:<{w}}" if c == 0 else f"{v:>{w}}" for c, (v, w) in enumerate(zip(r, widths))
+            )
+        )
     print(flush=True)
 
 
@@ -205,8 +211,15 @@ def fit_exponent(n, values):
 
 def add_common_args(parser, sizes_help):
     """Add ``--quick`` (tiny sizes, for the smoke test) and ``--repeat`` to an ArgumentParser."""
-    parser.add_argument("--quick", action="store_true",
-                        help=f"tiny sizes, a few seconds (the smoke test uses it); {sizes_help}")
-    parser.add_argument("--repeat", type=int, default=3,
-                        help="timed repeats per measurement; min and median are reported (default 3)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"tiny sizes, a few seconds (the smoke test uses it); {sizes_help}",
+    )
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=3,
+        help="timed repeats per measurement; min and median are reported (default 3)",
+    )
     return parser

@@ -6,6 +6,7 @@ is what a machine without the ``bench`` extra checks.
 """
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -17,12 +18,24 @@ BENCH = ROOT / "benchmarks"
 
 # script, arguments, lines that must be printed (the machine table and the results table's header)
 CASES = {
-    "bench_mls": (["--quick"], ["# MLS operators", "mean nbrs", "Δu max err", "meshfree_lab fast MLS"]),
-    "bench_sph": (["--quick", "--no-peer"], ["# SPH Sod shock tube", "µs/particle-step", "L1 density",
-                                              "meshfree_lab"]),
+    "bench_mls": (
+        ["--quick"],
+        ["# MLS operators", "mean nbrs", "Δu max err", "meshfree_lab fast MLS"],
+    ),
+    "bench_sph": (
+        ["--quick", "--no-peer"],
+        ["# SPH Sod shock tube", "µs/particle-step", "L1 density", "meshfree_lab"],
+    ),
     "bench_scaling": (["--quick"], ["# Scaling", "µs per node", "peak +MB", "time exponent"]),
-    "bench_duct": (["--quick"], ["# Duct flow", "max |ψ−ψ_ref| probes", "P1 error at same time",
-                                 "target (at equal wall time"]),
+    "bench_duct": (
+        ["--quick"],
+        [
+            "# Duct flow",
+            "max |ψ−ψ_ref| probes",
+            "P1 error at same time",
+            "target (at equal wall time",
+        ],
+    ),
     "bench_book": (["--quick"], ["# Execution time of the book", "kernel start s", "total"]),
 }
 
@@ -30,9 +43,17 @@ CASES = {
 def _run(name, args):
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    env.setdefault("OMP_PROC_BIND", "false")  # quiets Kokkos' start-up advice when pycompadre is present
-    return subprocess.run([sys.executable, str(BENCH / f"{name}.py"), *args], capture_output=True,
-                          text=True, cwd=ROOT, env=env, timeout=120)
+    env.setdefault(
+        "OMP_PROC_BIND", "false"
+    )  # quiets Kokkos' start-up advice when pycompadre is present
+    return subprocess.run(
+        [sys.executable, str(BENCH / f"{name}.py"), *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+        timeout=120,
+    )
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
@@ -45,7 +66,9 @@ def test_benchmark_script_runs(name):
         assert f"  {text}" in out, f"machine table lacks {text!r}:\n{out[:1500]}"
     for text in expected:
         assert text in out, f"{name} did not print {text!r}:\n{out[-3000:]}"
-    assert "nan" not in out.lower().replace("nan)", ""), out[-3000:]
+    assert not re.search(r"\bnan\b", out, flags=re.IGNORECASE), (
+        f"{name} printed a NaN:\n{out[-3000:]}"
+    )
 
 
 def test_common_helpers():
