@@ -84,3 +84,9 @@ def test_reference_list_transcription():
 def test_every_erratum_says_why_it_matters():
     missing = [r.id for r in paper.records(verdict="erratum") if not r.impact]
     assert not missing, f"errata without an impact statement: {missing}"
+
+
+def test_no_record_is_left_unverified():
+    """100 % coverage: every record has a verdict other than todo, a test and a chapter."""
+    open_records = [r.id for r in paper.REGISTRY if r.verdict == "todo" or not r.test or not r.notebook]
+    assert not open_records, f"records without a verdict, a test or a chapter: {open_records}"

@@ -30,6 +30,20 @@ RECORDS = (
                  "(C^(j−1) at q = 1), Gaussian C^∞ (chapter 1, section 1.4).",
     ),
     Record(
+        "claim:smoothing-length-is-support", "2",
+        "h is the radius of the support of Φ(x, h) when the support is compact ('smoothing length').",
+        implementation="meshfree_lab.kernels.Kernel.support",
+        test="tests/test_kernels.py::test_compact_support_and_positivity",
+        notebook=NB, verdict="holds-with-convention",
+        paper_says="h 는 창함수 Φ(x, h) 가 컴팩트 받침을 갖는 경우 받침의 반경 (h is the radius of the "
+                   "support); yet the paper's own cubic spline vanishes only for q = r/h ≥ 2.",
+        correct="h is a length scale; the support radius is κh with κ = 2 for the cubic spline, 1 for "
+                "the quartic spline and the windows of section 4, and no compact support for the Gaussian. "
+                "Every kernel here states κ as `support`.",
+        evidence="The cubic spline's profile is 1/4 (2 − q)³ > 0 on 1 < q < 2 (chapter 1 figure); the "
+                 "test checks Φ > 0 strictly inside κh and Φ = 0 beyond it for every kernel.",
+    ),
+    Record(
         "eq:2", "2",
         "Kernel estimate ⟨f(x)⟩ = ∫ f(x') Φ(|x' − x|/h) dx' → f(x) as h → 0.",
         implementation="meshfree_lab.kernels.Kernel.__call__",

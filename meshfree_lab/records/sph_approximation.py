@@ -12,12 +12,17 @@ RECORDS = (
         implementation="meshfree_lab.sph.approximation.interpolation_matrix",
         test=f"{T2}::test_truncation_lattice_fixed_h_fourth_order",
         notebook=NB,
-        verdict="holds-with-convention",
-        paper_says="Φ(|x − xᵢ|/h) mᵢ/ρᵢ, with h one smoothing length for all particles",
-        correct="Σⱼ f(xⱼ) W(|x − xⱼ|, hᵢⱼ) mⱼ/ρⱼ with the normalised kernel W = C/hⁿ f(r/h) "
+        verdict="erratum",
+        impact="The printed right-hand side depends on x', the integration variable of (2), not on "
+               "the point x being estimated; read literally the estimate is not a function of x.",
+        paper_says="⟨f(x)⟩ ≅ Σ_{i=1}^{N} f(xᵢ) Φ(|x' − xᵢ|/h) mᵢ/ρᵢ (x' on the right, N for NP "
+                   "particles), with h one smoothing length for all particles",
+        correct="⟨f(x)⟩ ≅ Σ_{i=1}^{NP} f(xᵢ) W(|x − xᵢ|, hᵢ) mᵢ/ρᵢ with the normalised kernel "
+                "W = C/hⁿ f(r/h) (Φ(r/h) stands for it); at particle xⱼ with variable h, "
+                "Σᵢ f(xᵢ) W(|xⱼ − xᵢ|, hⱼᵢ) mᵢ/ρᵢ "
                 "(Φ(r/h) stands for it) and, for variable h, a pair rule hᵢⱼ; here "
                 "hᵢⱼ = (hᵢ + hⱼ)/2, so that Wᵢⱼ = Wⱼᵢ",
-        evidence="(3) is the quadrature of (2) with weights mⱼ/ρⱼ: on a 1D lattice at fixed h = 0.05 "
+        evidence="The printed x' is a typo for x. (3) is the quadrature of (2) with weights mⱼ/ρⱼ: on a 1D lattice at fixed h = 0.05 "
                  "its error against the kernel estimate falls as Δx^4.02 (cubic spline; quartic "
                  "4.01), i.e. it converges to (2); the symmetric pair rule gives A = Aᵀ to 1e-12 "
                  "with random per-particle h (test_symmetric_form_conserves_with_variable_h).",
