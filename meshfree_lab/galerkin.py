@@ -299,7 +299,7 @@ class EFGSolution:
         s = self.shape(np.asarray(points, dtype=float))
         return np.stack([s[a] @ self.coefficients for a in GRAD], axis=1)
 
-    def errors(self, u_exact, grad_exact, quadrature_order=None, rule=None):
+    def errors(self, u_exact, grad_exact, quadrature_order=None, rule=None, shapes=None):
         """L2 and H1-seminorm errors against exact callables, by quadrature on Ω.
 
         Parameters
@@ -311,6 +311,10 @@ class EFGSolution:
             (default: the solve's order + 1).
         rule : QuadratureRule, optional
             Use this rule instead.
+        shapes : dict, optional
+            ``self.shape(rule.points)``, computed once and reused: solutions on the same
+            nodes (e.g. one per boundary treatment) share their shape functions, which
+            depend on the nodes only.  Requires ``rule``.
 
         Returns
         -------
@@ -318,9 +322,13 @@ class EFGSolution:
             ‖u − u^h‖_L2(Ω) and ‖∇u − ∇u^h‖_L2(Ω).
         """
         if rule is None:
+            if shapes is not None:
+                raise ValueError("shapes were evaluated at some rule's points: pass that rule too")
             q = self.quadrature_order + 1 if quadrature_order is None else quadrature_order
             rule = self.domain.interior_rule(self.cell_size, q)
-        s = self.shape(rule.points)
+        s = self.shape(rule.points) if shapes is None else shapes
+        if s[VALUE].shape != (len(rule.points), len(self.coefficients)):
+            raise ValueError("shapes do not match the rule's points and this solution's nodes")
         e0 = _evaluate(u_exact, rule.points, "u_exact") - s[VALUE] @ self.coefficients
         ge = np.asarray(grad_exact(rule.points), dtype=float)
         if ge.shape != rule.points.shape:
