@@ -328,7 +328,9 @@ class CollocationSolution:
 
 def _direct(A, b):
     try:
-        lu = spla.splu(A.tocsc())
+        # MMD on AᵀA orders the 24-43 nonzeros per row of a collocation matrix better than
+        # SuperLU's default COLAMD: the factorisation is 1.4-2.5x faster (benchmarks/bench_duct.py)
+        lu = spla.splu(A.tocsc(), permc_spec="MMD_ATA")
     except RuntimeError as exc:  # "Factor is exactly singular"
         raise ValueError(
             f"the collocation matrix is singular ({exc}); check for duplicate nodes, a boundary "
