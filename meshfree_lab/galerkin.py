@@ -58,6 +58,7 @@ from meshfree_lab import mls
 from meshfree_lab.kernels import Kernel, QuarticSpline
 from meshfree_lab.neighbors import find_pairs
 from meshfree_lab.quadrature import Domain, as_domain
+from meshfree_lab.quadrature import check_positive as _check_positive
 
 __all__ = [
     "BC_METHODS",
@@ -88,15 +89,6 @@ DEFAULT_BETA = {"penalty": 1.0e3, "nitsche": 100.0}
 GRAD = ((1, 0), (0, 1))
 VALUE = (0, 0)
 
-
-def _check_positive(value, name, fix):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number (got {value!r}); {fix}") from None
-    if not np.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be positive and finite (got {value!r}); {fix}")
-    return v
 
 
 def _check_int(value, name, lo):

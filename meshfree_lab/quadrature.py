@@ -56,14 +56,19 @@ def _check_order(order, name="order"):
     return int(order)
 
 
-def _check_length(value, name):
+def check_positive(value, name, fix=""):
+    """``value`` as a positive finite float, or a ``ValueError`` naming ``name`` (and the fix)."""
+    hint = f"; {fix}" if fix else ""
     try:
-        value = float(value)
+        v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number (got {value!r})") from None
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be positive and finite (got {value!r})")
-    return value
+        raise ValueError(f"{name} must be a positive number (got {value!r}){hint}") from None
+    if not np.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be positive and finite (got {value!r}){hint}")
+    return v
+
+
+
 
 
 def gauss_legendre(order):
@@ -241,7 +246,7 @@ class Domain:
         n_boundary : int
             Number of boundary nodes M.
         """
-        spacing = _check_length(spacing, "spacing")
+        spacing = check_positive(spacing, "spacing")
         lower, upper = self.bounds
         pts, _ = self.curve(self.boundary_breaks(spacing))
         grid = _nodes.lattice(lower, upper, spacing)
@@ -273,7 +278,7 @@ class Domain:
         -------
         BoundaryRule
         """
-        spacing = _check_length(spacing, "spacing")
+        spacing = check_positive(spacing, "spacing")
         order = _check_order(order, "boundary order")
         s = self.boundary_breaks(spacing)
         ends = np.append(s[1:], self.perimeter)
@@ -307,7 +312,7 @@ def _as_points(points):
 
 def _tensor_rule(lower, upper, cell_size, order):
     """Tensor Gauss–Legendre rule on a grid of ≈ square cells over [lower, upper]."""
-    cell_size = _check_length(cell_size, "cell_size")
+    cell_size = check_positive(cell_size, "cell_size")
     order = _check_order(order, "quadrature_order")
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
@@ -385,7 +390,7 @@ class Rectangle(Domain):
         return np.stack([px, py], axis=1), normals
 
     def boundary_breaks(self, spacing):
-        spacing = _check_length(spacing, "spacing")
+        spacing = check_positive(spacing, "spacing")
         out = []
         for a, b in zip(self._corners[:-1], self._corners[1:]):
             k = max(1, int(np.rint((b - a) / spacing)))
@@ -415,7 +420,7 @@ class Disk(Domain):
         self.center = np.asarray(center, dtype=float)
         if self.center.shape != (2,):
             raise ValueError(f"center must have 2 coordinates (got {center!r})")
-        self.radius = _check_length(radius, "radius")
+        self.radius = check_positive(radius, "radius")
         if cells not in ("polar", "clipped"):
             raise ValueError(f"cells must be 'polar' or 'clipped' (got {cells!r})")
         self.cells = cells
@@ -445,7 +450,7 @@ class Disk(Domain):
         return self.center + self.radius * n, n
 
     def boundary_breaks(self, spacing):
-        spacing = _check_length(spacing, "spacing")
+        spacing = check_positive(spacing, "spacing")
         m = max(8, int(np.ceil(self.perimeter / spacing)))
         return self.perimeter * np.arange(m) / m
 
@@ -453,7 +458,7 @@ class Disk(Domain):
         """Polar sectors (exact) or clipped squares, ``order × order`` Gauss points per cell."""
         if self.cells == "clipped":
             return self._clipped_rule(cell_size, order)
-        cell_size = _check_length(cell_size, "cell_size")
+        cell_size = check_positive(cell_size, "cell_size")
         order = _check_order(order, "quadrature_order")
         nr = max(1, int(np.rint(self.radius / cell_size)))
         dr = self.radius / nr
