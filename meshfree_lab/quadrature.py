@@ -68,9 +68,6 @@ def check_positive(value, name, fix=""):
     return v
 
 
-
-
-
 def gauss_legendre(order):
     """Gauss–Legendre points and weights on [0, 1].
 
