@@ -32,8 +32,10 @@ CASES = {
         [
             "# Duct flow",
             "max |ψ−ψ_ref| probes",
+            "RMS ψ−ψ_ref grid",
             "P1 error at same time",
-            "target (at equal wall time",
+            "target (probe error; at equal wall time",
+            "target (grid RMS error; at equal wall time",
         ],
     ),
     "bench_book": (["--quick"], ["# Execution time of the book", "kernel start s", "total"]),
