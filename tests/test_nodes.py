@@ -78,3 +78,17 @@ def test_mirror_particles_layer_and_flip():
 def test_bad_input(call, word):
     with pytest.raises(ValueError, match=word):
         call()
+
+
+def test_spatial_order_is_a_permutation_that_groups_neighbours():
+    rng = np.random.default_rng(4)
+    x = rng.random((5000, 2))
+    perm = nodes.spatial_order(x, 0.05)
+    assert np.array_equal(np.sort(perm), np.arange(len(x)))
+    step = lambda p: np.median(np.linalg.norm(np.diff(p, axis=0), axis=1))  # noqa: E731
+    assert step(x[perm]) < step(x) / 5  # consecutive points are close after sorting
+    cells = np.floor((x[perm] - x.min(axis=0)) / 0.05).astype(int)
+    key = cells[:, 1] * 1000 + cells[:, 0]
+    assert np.all(np.diff(key) >= 0)  # sorted by cell, last coordinate slowest
+    with pytest.raises(ValueError, match="cell"):
+        nodes.spatial_order(x, 0.0)
