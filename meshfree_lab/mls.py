@@ -606,8 +606,7 @@ def _window_derivatives(ctx, need_second):
 
 def _exact(ctx, alphas, minv, q):
     """Exact ∂^α Ψ^[0] for |α| ≤ 2 (see module docstring)."""
-    pairs, dim, exps, s = ctx.pairs, ctx.dim, ctx.exps, ctx.scale
-    n, k = pairs.n_eval, len(exps)
+    dim, exps, s = ctx.dim, ctx.exps, ctx.scale
     need1 = any(sum(a) >= 1 for a in alphas)
     need2 = any(sum(a) == 2 for a in alphas)
     c0 = minv[:, :, 0]  # B e_0, (n, k)

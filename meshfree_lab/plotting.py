@@ -8,7 +8,6 @@ from __future__ import annotations
 import matplotlib
 import matplotlib.pyplot as plt
 import matplotlib.ticker
-import numpy as np
 
 from meshfree_lab.rates import fit_rate
 
