@@ -71,7 +71,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from meshfree_lab.kernels import Kernel, KimKimWindow
-from meshfree_lab.neighbors import Pairs, as_points, find_pairs
+from meshfree_lab.neighbors import Pairs, as_points, find_pairs, per_node_radius
 
 __all__ = [
     "DEFAULT_DERIVATIVES",
@@ -262,17 +262,7 @@ def _check_window(window, dim):
 
 
 def _check_rho(rho, n_nodes):
-    arr = np.asarray(rho, dtype=float)
-    if arr.ndim == 0:
-        arr = np.full(n_nodes, float(arr))
-    elif arr.shape != (n_nodes,):
-        raise ValueError(
-            f"rho must be a scalar or have shape ({n_nodes},) (one support radius per node), "
-            f"got shape {arr.shape}"
-        )
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-        raise ValueError("rho must be positive and finite (the support radius of the window)")
-    return arr
+    return per_node_radius(rho, n_nodes, "rho", "one support radius per node")
 
 
 def _prepare(x_eval, nodes, rho, order, window, *, check_counts=True, node_weights=None):

@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-__all__ = ["Pairs", "find_pairs", "as_points"]
+__all__ = ["Pairs", "find_pairs", "as_points", "per_node_radius"]
 
 
 def as_points(x, name="points", dim=None):
@@ -32,6 +32,22 @@ def as_points(x, name="points", dim=None):
     if dim is not None and arr.shape[1] != dim:
         raise ValueError(f"{name} has dimension {arr.shape[1]} but {dim} was expected")
     return arr
+
+
+def per_node_radius(radius, n, name="radius", what="one per node"):
+    """``radius`` as an array of shape (n,): a scalar is repeated; values must be positive.
+
+    Raises ``ValueError`` naming ``name`` for a wrong shape or a non-positive or
+    non-finite value.
+    """
+    rad = np.asarray(radius, dtype=float)
+    if rad.ndim == 0:
+        rad = np.full(n, float(rad))
+    elif rad.shape != (n,):
+        raise ValueError(f"{name} must be a scalar or have shape ({n},) ({what}), got shape {rad.shape}")
+    if not np.all(np.isfinite(rad)) or np.any(rad <= 0):
+        raise ValueError(f"{name} must be positive and finite (check h or rho)")
+    return rad
 
 
 @dataclass(frozen=True)
@@ -107,16 +123,9 @@ def find_pairs(x_eval, x_nodes, radius, *, eval_radius=None):
         rad = np.asarray(eval_radius, dtype=float)
         if rad.shape != (n_eval,):
             raise ValueError(f"eval_radius must have shape ({n_eval},), got {rad.shape}")
+        rad = per_node_radius(rad, n_eval, "eval_radius", "one per evaluation point")
     else:
-        rad = np.asarray(radius, dtype=float)
-        if rad.ndim == 0:
-            rad = np.full(n_nodes, float(rad))
-        elif rad.shape != (n_nodes,):
-            raise ValueError(
-                f"radius must be a scalar or have shape ({n_nodes},) (one per node), got {rad.shape}"
-            )
-    if not np.all(np.isfinite(rad)) or np.any(rad <= 0):
-        raise ValueError("radius must be positive and finite (check h or rho)")
+        rad = per_node_radius(radius, n_nodes, "radius")
 
     gather = eval_radius is not None
     rows, cols = [], []
