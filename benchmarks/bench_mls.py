@@ -43,6 +43,7 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"
 os.environ["OMP_NUM_THREADS"] = "1"
 
 import argparse  # noqa: E402
+import gc  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
@@ -224,6 +225,13 @@ class Compadre:
         gmls.generateAlphas(1, False)
         return gmls, helper
 
+    def finalize(self):
+        """End the Kokkos session after every GMLS object is gone (freeing one after
+        ``Kokkos::finalize`` aborts the interpreter at exit)."""
+        gc.collect()
+        del self.kokkos
+        gc.collect()
+
     def counts(self, helper, n):
         nl = helper.getNeighborLists()
         return np.array([nl.getNumberOfNeighbors(i) for i in range(n)])
@@ -300,7 +308,7 @@ def main(argv=None):
         if peer is not None:
             eps = peer.calibrate(x, cnt.mean())
             t_peer = time_call(peer.build, x, eps, repeat=repeat)
-            _, helper = t_peer.result
+            gmls, helper = t_peer.result
             pc_cnt = peer.counts(helper, n)
             t_papp = time_call(
                 lambda helper=helper, u=u: peer.apply(helper, u)[0], repeat=max(repeat, 5)
@@ -329,6 +337,9 @@ def main(argv=None):
                 f"RMS error Δu {e_ours[0]:.3g} vs {e_peer[0]:.3g}, ∇u {e_ours[1]:.3g} vs "
                 f"{e_peer[1]:.3g} -> target {'MET' if faster and accurate else 'NOT met'}"
             )
+            del t_peer, gmls, helper  # pycompadre's objects go before Kokkos is finalised
+    if peer is not None:
+        peer.finalize()
     cols = [
         ("method", ""),
         ("N", "d"),

@@ -100,7 +100,7 @@ from scipy.spatial import cKDTree
 
 from meshfree_lab import compiled
 from meshfree_lab._checks import positive_int, real_scalar
-from meshfree_lab.kernels import Kernel, KimKimWindow
+from meshfree_lab.kernels import Kernel, KimKimWindow, WendlandC2
 from meshfree_lab.neighbors import Pairs, as_points, find_pairs, per_node_radius
 from meshfree_lab.nodes import spatial_order
 from meshfree_lab.small_linalg import _cholesky_upper, _inv_upper
@@ -318,9 +318,9 @@ def _check_rho(rho, n_nodes):
     return per_node_radius(rho, n_nodes, "rho", "one support radius per node")
 
 
-def _prepare(
-    x_eval, nodes, rho, order, window, *, check_counts=True, node_weights=None, fill_basis=True
-):
+def _inputs(x_eval, nodes, rho, order, window, node_weights=None):
+    """The checked inputs of every MLS function: (x_eval (n_eval, dim), nodes (n_nodes, dim),
+    dim, order, window, rho (n_nodes,), node weights (n_nodes,) or None)."""
     nodes = as_points(nodes, "nodes")
     dim = _check_dim(nodes.shape[1])
     x_eval = real_array(x_eval, "x_eval", finite=False)
@@ -335,6 +335,27 @@ def _prepare(
     order = _check_order(order)
     window = _check_window(window, dim)
     rho = _check_rho(rho, len(nodes))
+    weights = None
+    if node_weights is not None:
+        weights = np.asarray(node_weights, dtype=float)
+        if (
+            weights.shape != (len(nodes),)
+            or not np.all(np.isfinite(weights))
+            or np.any(weights <= 0)
+        ):
+            raise ValueError(
+                f"node_weights must be positive and finite with shape ({len(nodes)},) "
+                f"(the w_I of eq. 16, e.g. nodal volumes), got shape {weights.shape}"
+            )
+    return x_eval, nodes, dim, order, window, rho, weights
+
+
+def _prepare(
+    x_eval, nodes, rho, order, window, *, check_counts=True, node_weights=None, fill_basis=True
+):
+    x_eval, nodes, dim, order, window, rho, weights = _inputs(
+        x_eval, nodes, rho, order, window, node_weights
+    )
     pairs = find_pairs(x_eval, nodes, window.support * rho)
     exps = basis_exponents(dim, order)
     k = len(exps)
@@ -359,17 +380,10 @@ def _prepare(
     lookup = {tuple(e): g for g, e in enumerate(exps2.tolist())}
     sum_index = np.array([[lookup[tuple(a + b)] for b in exps] for a in exps], dtype=np.int64)
     phi = window(pairs.r, rho_pair)
-    if node_weights is not None:
-        w = np.asarray(node_weights, dtype=float)
-        if w.shape != (len(nodes),) or not np.all(np.isfinite(w)) or np.any(w <= 0):
-            raise ValueError(
-                f"node_weights must be positive and finite with shape ({len(nodes)},) "
-                f"(the w_I of eq. 16, e.g. nodal volumes), got shape {w.shape}"
-            )
-        pair_weight = w[pairs.j]
+    pair_weight = None
+    if weights is not None:
+        pair_weight = weights[pairs.j]
         phi = phi * pair_weight
-    else:
-        pair_weight = None
     ctx = _Context(
         pairs,
         counts,
@@ -757,16 +771,18 @@ def knn_support(nodes, order=2, *, x_eval=None, neighbours=None, factor=1.5, win
     pycompadre's ε multiplier, in the scatter convention of ``shape_functions`` (node I
     sees x when |x_I − x| < support · ρ_I):
 
-        ρ_I = factor · max(d_k(x_I), max{|x_I − x_i| : x_I among the k nearest nodes of x_i}) / support
+        ρ_I = factor · max(d_k(x_I), max{|x_I − x_i| : |x_I − x_i| ≤ d_k(x_i)}) / support
 
-    d_k(x_I) the distance from x_I to its k-th nearest node (x_I itself counted when it is
+    d_k(x) the distance from x to its k-th nearest node (x_I itself counted when it is
     an evaluation point) and x_i the evaluation points (default: the nodes).  The second
-    term makes the k nearest nodes of every evaluation point reach it, so with
-    ``factor > 1`` every evaluation point has at least k neighbours strictly inside the
-    supports.  The first term keeps the supports of nodes that are nobody's nearest
-    from shrinking below their own neighbourhood.  Enough neighbours is necessary, not
-    sufficient: k nodes on a conic (m = 2) are still not P_m-unisolvent, and
-    ``shape_functions`` refuses such a point by its conditioning.
+    term makes every node no farther from x_i than its k-th nearest reach it — at least k
+    nodes, and all of them when several are tied at the k-th distance (lattices), so the
+    rule does not depend on how a search breaks ties (distances within a relative 1e-12
+    count as tied).  With ``factor > 1`` every evaluation point therefore has at least k
+    neighbours strictly inside the supports.  The first term keeps the supports of nodes
+    that are nobody's nearest from shrinking below their own neighbourhood.  Enough
+    neighbours is necessary, not sufficient: k nodes on a conic (m = 2) are still not
+    P_m-unisolvent, and ``shape_functions`` refuses such a point by its conditioning.
 
     Parameters
     ----------
@@ -807,13 +823,56 @@ def knn_support(nodes, order=2, *, x_eval=None, neighbours=None, factor=1.5, win
             f"factor must be a finite number > 1 (got {factor!r}): at 1 the "
             f"k-th neighbour lies on the rim, where the window vanishes"
         )
-    tree = cKDTree(nodes)
-    dist, idx = _knn_query(tree, nodes, neighbours)
-    reach = dist[:, -1].copy()
     if x_eval is not None:
-        dist, idx = _knn_query(tree, as_points(x_eval, "x_eval", dim=dim), neighbours)
-    np.maximum.at(reach, np.reshape(idx, -1), np.reshape(dist, -1))
+        x_eval = as_points(x_eval, "x_eval", dim=dim)
+    reach = None
+    n_query = len(nodes) + (0 if x_eval is None else len(x_eval))
+    if compiled.use_for(points=n_query):
+        from meshfree_lab.compiled._knn import knn_reach
+
+        reach = knn_reach(nodes, x_eval, neighbours)
+    if reach is None:
+        reach = _knn_reach(nodes, x_eval, neighbours)
     return factor * reach / window.support
+
+
+#: in ``knn_support`` a node is tied with the k-th nearest within this relative distance
+KNN_TIE = 1e-12
+
+
+def _knn_reach(nodes, x_eval, k):
+    """``knn_support``'s max(d_k(x_J), max{|x_J − x_i| : |x_J − x_i| ≤ d_k(x_i)}) from a k-d
+    tree, shape (n_nodes,).
+
+    The tree returns the k + 1 nearest; where the (k + 1)-th is tied with the k-th (within
+    ``KNN_TIE``), all tied nodes are asked for with a ball query, so that the result does not
+    depend on which of them the tree happened to return.
+    """
+    tree = cKDTree(nodes)
+    n = len(nodes)
+    reach = None
+    for points in (nodes, x_eval):
+        if points is None:
+            continue
+        dist, idx = _knn_query(tree, points, min(k + 1, n))
+        limit = dist[:, k - 1] * (1.0 + KNN_TIE)
+        if reach is None:
+            reach = dist[:, k - 1].copy()  # the nodes' own k-th distances
+            if x_eval is not None:
+                continue
+        inside = dist <= limit[:, None]
+        tied = np.flatnonzero(inside[:, k]) if k < n else np.zeros(0, dtype=np.intp)
+        inside[tied] = False
+        np.maximum.at(reach, idx[inside], dist[inside])
+        if tied.size:
+            # a slightly wider ball, then the rule's own distance test
+            balls = tree.query_ball_point(points[tied], limit[tied] * (1.0 + 1e-9))
+            near = np.concatenate([np.asarray(b, dtype=np.intp) for b in balls])
+            owner = np.repeat(tied, [len(b) for b in balls])
+            r = np.sqrt(np.sum((nodes[near] - points[owner]) ** 2, axis=1))
+            keep = r <= limit[owner]
+            np.maximum.at(reach, near[keep], r[keep])
+    return reach
 
 
 def _knn_query(tree, points, k):
@@ -961,6 +1020,15 @@ def shape_functions(
         for ``"exact"``.
     """
     method = _check_method(method)
+    if method == "fast" and not return_info:
+        inputs = _inputs(x_eval, nodes, rho, order, window, node_weights)
+        if compiled.use_for(points=len(inputs[0]) + len(inputs[1])):
+            alphas = _check_derivatives(derivatives, inputs[2], inputs[3], method)
+            out = _compiled_build(inputs, alphas, cond_max)
+            if out is not None:
+                return out
+            # declined, too few neighbours or an ill-conditioned point: the path below
+            # computes the same numbers, or names the point and refuses it
     ctx = _prepare(x_eval, nodes, rho, order, window, node_weights=node_weights, fill_basis=False)
     alphas = _check_derivatives(derivatives, ctx.dim, ctx.order, method)
     pairs = ctx.pairs
@@ -985,6 +1053,45 @@ def shape_functions(
     if return_info:
         info = {"cond": fac_.cond**2, "lsq_cond": fac_.cond, "scale": ctx.scale, "pairs": pairs}
         return out, info
+    return out
+
+
+def _compiled_build(inputs, alphas, cond_max):
+    """The fast operators from the one-pass compiled build (``compiled._build``), or ``None``
+    when it declines (a window it cannot evaluate, a cell list that would be slow) or a point
+    has too few neighbours or κ_F(√W P D)² above ``cond_max`` (the caller then takes the
+    NumPy path, which computes the same numbers or refuses the point by name)."""
+    from meshfree_lab.compiled import _build
+
+    x_eval, nodes, dim, order, window, rho, weights = inputs
+    if type(window) is KimKimWindow:
+        spec = (_build.KIM_KIM, window.j, window.constant)
+    elif type(window) is WendlandC2:
+        spec = (_build.WENDLAND_C2, 0, window.constant)
+    else:
+        return None
+    exps = np.ascontiguousarray(basis_exponents(dim, order), dtype=np.int64)
+    built = _build.fast_operators(
+        x_eval,
+        nodes,
+        rho,
+        float(window.support),
+        spec,
+        weights,
+        exps,
+        np.array([_basis_index(exps, a) for a in alphas], dtype=np.int64),
+        np.array([_alpha_factorial(a) for a in alphas], dtype=float),
+        np.array([sum(a) for a in alphas], dtype=np.int64),
+    )
+    if built is None:
+        return None
+    indices, indptr, vals, cond, counts, _ = built
+    if counts.min() < len(exps) or not np.all(cond**2 <= cond_max):
+        return None
+    out = {}
+    for a, v in zip(alphas, vals):
+        out[a] = sp.csr_matrix((v, indices, indptr), shape=(len(x_eval), len(nodes)))
+        out[a].has_sorted_indices = True
     return out
 
 

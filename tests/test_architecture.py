@@ -20,7 +20,9 @@ FOUNDATIONS = {
     "small_linalg",
     "compiled",
     "compiled._search",
+    "compiled._knn",
     "compiled._mls",
+    "compiled._build",
 }
 APPROXIMATIONS = {
     "mls",
@@ -161,4 +163,4 @@ def test_only_the_compiled_kernels_import_numba():
             )
             if any(n.split(".")[0] == "numba" for n in names):
                 bad.append(_module_name(path))
-    assert set(bad) <= {"compiled._search", "compiled._mls"}, bad
+    assert set(bad) <= {"compiled._search", "compiled._knn", "compiled._mls", "compiled._build"}

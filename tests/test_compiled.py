@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from meshfree_lab import compiled, mls
+from meshfree_lab import compiled, kernels, mls
 from meshfree_lab.neighbors import find_pairs
 
 needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba is not installed")
@@ -196,3 +196,162 @@ def test_search_with_long_rows_in_shuffled_order():
     fast, ref = _both(find_pairs, x, x, 0.1)
     assert fast.counts().max() > 500
     _same_pairs(fast, ref)
+
+
+# --- the support rule's k nearest search (compiled._knn) ---------------------------------------
+def _lattice(n, dim):
+    g = np.linspace(0.0, 1.0, n)
+    return np.stack(np.meshgrid(*[g] * dim), -1).reshape(-1, dim)
+
+
+@needs_numba
+@pytest.mark.parametrize(
+    "layout", ["random 1D", "random 2D", "random 3D", "lattice 2D", "lattice 3D", "line in 2D"]
+)
+def test_knn_support_compiled_equals_the_tree_rule(layout):
+    """The cell-list k nearest search gives the k-d tree path's radii (ties included), with and
+    without separate evaluation points; it ran (did not hand over to the tree)."""
+    from meshfree_lab.compiled._knn import knn_reach
+
+    rng = np.random.default_rng(5)
+    nodes = {
+        "random 1D": rng.random((300, 1)),
+        "random 2D": rng.random((700, 2)),
+        "random 3D": rng.random((500, 3)),
+        "lattice 2D": _lattice(25, 2),
+        "lattice 3D": _lattice(8, 3),
+        "line in 2D": np.c_[rng.random(80), np.zeros(80)],
+    }[layout]
+    dim = nodes.shape[1]
+    x_eval = rng.random((120, dim)) * 1.1 - 0.05  # a few just outside the nodes' box
+    if layout == "line in 2D":
+        x_eval[:, 1] *= 0.01  # near the line (far from it, the tree takes over)
+    for x in (None, x_eval):
+        for k in (4, 7, 12):
+            assert knn_reach(nodes, x, k) is not None
+            fast, ref = _both(mls.knn_support, nodes, 1, x_eval=x, neighbours=k)
+            np.testing.assert_allclose(fast, ref, rtol=4e-16, atol=0)
+
+
+@needs_numba
+def test_knn_support_hands_over_to_the_tree_and_agrees():
+    """Crowded cells (a tight cluster) and evaluation points far outside the nodes' box send
+    the search to the tree; the radii are the same either way."""
+    from meshfree_lab.compiled._knn import knn_reach
+
+    rng = np.random.default_rng(8)
+    clustered = np.vstack([rng.random((200, 2)), 0.5 + 1e-6 * rng.random((300, 2))])
+    far = np.array([[5.0, 5.0]])
+    nodes = rng.random((200, 2))
+    assert knn_reach(clustered, None, 7) is None
+    assert knn_reach(nodes, far, 7) is None
+    for args in ((clustered, None), (nodes, far)):
+        fast, ref = _both(mls.knn_support, args[0], 2, x_eval=args[1])
+        np.testing.assert_array_equal(fast, ref)
+
+
+# --- the one-pass build of the fast operators (compiled._build) --------------------------------
+def _fused_and_reference(x_eval, nodes, rho, order, window=None, weights=None, alphas=None):
+    dim = nodes.shape[1]
+    alphas = alphas or list(mls.multi_indices(dim, order))
+    inputs = mls._inputs(x_eval, nodes, rho, order, window, weights)
+    old = compiled.set_enabled(True)
+    try:
+        fused = mls._compiled_build(inputs, alphas, mls.COND_MAX)
+    finally:
+        compiled.set_enabled(old)
+    old = compiled.set_enabled(False)
+    try:
+        ref = mls.shape_functions(x_eval, nodes, rho, order, window, alphas, node_weights=weights)
+    finally:
+        compiled.set_enabled(old)
+    return fused, ref, alphas
+
+
+def _same_operators(fused, ref, alphas, rtol=1e-13):
+    assert fused is not None, "the one-pass build declined"
+    for a in alphas:
+        assert fused[a].shape == ref[a].shape
+        assert np.array_equal(fused[a].indptr, ref[a].indptr), a
+        assert np.array_equal(fused[a].indices, ref[a].indices), a
+        scale = abs(ref[a]).max()
+        assert abs(fused[a] - ref[a]).max() <= rtol * scale, a
+
+
+@needs_numba
+@pytest.mark.parametrize("dim,order", [(1, 1), (1, 3), (2, 1), (2, 2), (2, 3), (3, 2)])
+@pytest.mark.parametrize("radii", ["per node", "uniform"])
+def test_one_pass_build_equals_the_reference(dim, order, radii):
+    x = _cloud(600, dim, 30 + dim)
+    rho = mls.knn_support(x, order)
+    if radii == "uniform":
+        rho = float(rho.max())
+    fused, ref, alphas = _fused_and_reference(x, x, rho, order)
+    _same_operators(fused, ref, alphas)
+
+
+@needs_numba
+@pytest.mark.parametrize(
+    "window", [kernels.KimKimWindow(2, j=3), kernels.KimKimWindow(2, j=6), kernels.WendlandC2(2)]
+)
+def test_one_pass_build_with_other_windows_weights_and_points(window):
+    """Other windows it evaluates, node weights, and evaluation points that are not the nodes
+    (some outside the nodes' box)."""
+    rng = np.random.default_rng(12)
+    nodes = rng.random((500, 2))
+    x_eval = rng.random((200, 2)) * 1.2 - 0.1
+    rho = mls.knn_support(nodes, 2, x_eval=x_eval)
+    weights = 0.5 + rng.random(500)
+    fused, ref, alphas = _fused_and_reference(x_eval, nodes, rho, 2, window, weights)
+    _same_operators(fused, ref, alphas)
+
+
+@needs_numba
+def test_one_pass_build_long_rows_and_declines():
+    """Rows longer than the insertion sort's limit (merge sort), and the hand-over: a window it
+    cannot evaluate, and radii spread too far for a cell list, leave it to the NumPy path."""
+    x = np.random.default_rng(3).permutation(np.linspace(0.0, 1.0, 2000))[:, None]
+    fused, ref, alphas = _fused_and_reference(x, x, 0.05, 2)
+    assert ref[(0,)].getnnz(axis=1).max() > 150
+    _same_operators(fused, ref, alphas)
+    y = _cloud(300, 2, 1)
+    rho = mls.knn_support(y, 2)
+    gauss = kernels.Gaussian(2)
+    assert mls._compiled_build(mls._inputs(y, y, rho, 2, gauss), [(0, 0)], mls.COND_MAX) is None
+    spread = rho.copy()
+    spread[0] *= 50.0
+    inputs = mls._inputs(y, y, spread, 2, None)
+    assert mls._compiled_build(inputs, [(0, 0)], mls.COND_MAX) is None
+    for window, radii in ((gauss, 3 * rho), (None, spread)):
+        fast, slow = _both(mls.shape_functions, y, y, radii, 2, window)
+        for a in fast:
+            assert abs(fast[a] - slow[a]).max() <= 1e-13 * abs(slow[a]).max()
+
+
+@needs_numba
+def test_one_pass_build_refuses_too_few_neighbours_like_the_reference():
+    x = _cloud(200, 2, 9)
+    messages = []
+    for flag in (True, False):
+        old = compiled.set_enabled(flag)
+        try:
+            with pytest.raises(ValueError, match="neighbour") as err:
+                mls.shape_functions(x, x, 0.03, 2)
+            messages.append(str(err.value))
+        finally:
+            compiled.set_enabled(old)
+    assert messages[0] == messages[1]
+
+
+@needs_numba
+@pytest.mark.parametrize("dim", [2, 3])
+def test_one_pass_build_on_lattice_rims(dim):
+    """Supports that end exactly on lattice nodes: the one-pass build keeps the pairs the NumPy
+    search keeps (its distances are formed without fused multiply-adds, like the search's)."""
+    g = np.linspace(0.0, 1.0, 11 if dim == 2 else 6)
+    x = np.stack(np.meshgrid(*[g] * dim), -1).reshape(-1, dim)
+    spacing = g[1] - g[0]
+    radii = (np.sqrt(5.0), 3.0, np.sqrt(10.0)) if dim == 2 else (3.0, np.sqrt(10.0), np.sqrt(11.0))
+    for rho in np.array(radii) * spacing:
+        fused, ref, alphas = _fused_and_reference(x, x, rho, 2)
+        _same_operators(fused, ref, alphas)

@@ -651,28 +651,49 @@ def test_blocked_fast_solve_equals_the_per_pair_solve(dim, order, monkeypatch):
     np.testing.assert_allclose(cond, factor.cond, rtol=1e-8)
 
 
-@pytest.mark.parametrize("layout", ["random", "lattice", "line in 2D", "3D"])
-def test_knn_support_is_the_rule_of_a_plain_tree_query(layout):
-    """The spatially ordered queries change no number: ρ equals the rule computed from
-    cKDTree.query in the given order (ties on the lattice included)."""
+def knn_rule_by_brute_force(nodes, x_eval, k, tie=1e-12):
+    """knn_support's reach from dense distance matrices: max(d_k(x_J), max{|x_J − x_i| :
+    |x_J − x_i| ≤ (1 + tie) d_k(x_i)}) per node J."""
+
+    def distances(a, b):
+        return np.sqrt(np.sum((b[None, :, :] - a[:, None, :]) ** 2, axis=2))
+
+    reach = np.sort(distances(nodes, nodes), axis=1)[:, k - 1]
+    pts = nodes if x_eval is None else x_eval
+    d = distances(pts, nodes)
+    inside = d <= (1 + tie) * np.sort(d, axis=1)[:, k - 1 : k]
+    return np.maximum(reach, np.max(np.where(inside, d, 0.0), axis=0))
+
+
+@pytest.mark.parametrize("layout", ["random", "lattice", "line in 2D", "3D", "3D lattice"])
+def test_knn_support_is_its_documented_rule(layout):
+    """ρ is the documented rule, computed here from dense distance matrices: on lattices every
+    node tied at the k-th distance counts, whichever of them a tree query would return."""
     rng = np.random.default_rng(11)
+    g3 = np.linspace(0.0, 1.0, 6)
     nodes = {
         "random": rng.random((500, 2)),
         "lattice": nodes_lattice_2d(20),
         "line in 2D": np.c_[rng.random(60), np.zeros(60)],
         "3D": rng.random((300, 3)),
+        "3D lattice": np.stack(np.meshgrid(g3, g3, g3), -1).reshape(-1, 3),
     }[layout]
     x_eval = rng.random((90, nodes.shape[1]))
     for x in (None, x_eval):
         k = 6 if nodes.shape[1] == 2 else 11
-        tree = cKDTree(nodes)
-        dist, idx = tree.query(nodes, k=k)
-        reach = dist[:, -1].copy()
-        if x is not None:
-            dist, idx = tree.query(x, k=k)
-        np.maximum.at(reach, idx.ravel(), dist.ravel())
+        want = knn_rule_by_brute_force(nodes, x, k)
         got = mls.knn_support(nodes, 1 if layout == "line in 2D" else 2, x_eval=x, neighbours=k)
-        assert np.array_equal(got, 1.5 * reach)
+        np.testing.assert_allclose(got, 1.5 * want, rtol=4e-16, atol=0)
+    if layout == "lattice":
+        # the tie rule at work: a tree query's k nearest (one choice among the ties) give
+        # smaller radii at some lattice nodes than the rule, never larger ones
+        # (k = 7: an edge node's 7th nearest is one of three nodes 2Δx away)
+        dist, idx = cKDTree(nodes).query(nodes, k=7)
+        tree_reach = dist[:, -1].copy()
+        np.maximum.at(tree_reach, idx.ravel(), dist.ravel())
+        rule = knn_rule_by_brute_force(nodes, None, 7)
+        np.testing.assert_allclose(mls.knn_support(nodes, 2, neighbours=7), 1.5 * rule, rtol=4e-16)
+        assert np.all(tree_reach <= rule * (1 + 1e-15)) and np.any(tree_reach < rule * (1 - 1e-3))
 
 
 def nodes_lattice_2d(n):

@@ -1,24 +1,28 @@
-"""Optional compiled kernels for the two loops that NumPy cannot write without temporaries.
+"""Optional compiled kernels for the loops that NumPy cannot write without temporaries.
 
 The workbook's reference implementation is NumPy and SciPy; every result is defined by it.
-Two inner loops run over short, ragged lists — the neighbours of one point — and NumPy can
-only vectorise them across points through pair-sized temporary arrays, so their cost is
+The inner loops below run over short, ragged lists — the neighbours of one point — and NumPy
+can only vectorise them across points through pair-sized temporary arrays, so their cost is
 memory traffic, not arithmetic:
 
-* the radius neighbour search (``neighbors.find_pairs``), here a cell list whose pairs
+* the radius neighbour search (``neighbors.find_pairs``; ``_search``), a cell list whose pairs
   come out sorted by (i, j) with their displacements, no k-d tree and no sort of the pairs;
-* the MLS least-squares solve per point (``mls.shape_functions``, ``method="fast"``),
-  here the same CholeskyQR2 arithmetic as ``mls._fast_blocked``, one point at a time in
-  registers and the L1 cache.
+* the k nearest search of the support rule ``mls.knn_support`` (``_knn``), rings of cells
+  around each point;
+* the MLS least-squares solve per point (``_mls``), the same CholeskyQR2 arithmetic as
+  ``mls._fast_blocked``, one point at a time in registers and the L1 cache;
+* the whole fast MLS build (``mls.shape_functions``, ``method="fast"``; ``_build``): search,
+  window and solve in one pass per point that writes only the operators' indices and values.
 
 They are compiled by Numba when it is installed (``pip install -e ".[fast]"``).  Loading
 Numba and the cached loops costs a fraction of a second per process, more than the loops save
-on small inputs, so by default they run only on large ones (``MIN_POINTS`` points in a search,
-``MIN_PAIRS`` pairs in an MLS solve); ``set_enabled(True)`` or ``MESHFREE_LAB_COMPILED=1``
-uses them at every size, ``set_enabled(False)`` or ``MESHFREE_LAB_COMPILED=0`` never.  The
-search returns exactly the pairs, displacements and distances of the NumPy path (the same
-floating-point operations in the same order); the MLS values agree with it to a few units of
-round-off (``tests/test_compiled.py``).
+on small inputs, so by default they run only on large ones (``MIN_POINTS`` points in a search
+or an MLS build, ``MIN_PAIRS`` pairs in an MLS solve); ``set_enabled(True)`` or
+``MESHFREE_LAB_COMPILED=1`` uses them at every size, ``set_enabled(False)`` or
+``MESHFREE_LAB_COMPILED=0`` never.  The search returns exactly the pairs, displacements and
+distances of the NumPy path (the same floating-point operations in the same order); the
+support radii agree with it to one rounding, and the MLS values to a few units of round-off,
+with the same refusals (``tests/test_compiled.py``).
 """
 
 from __future__ import annotations
@@ -28,7 +32,8 @@ import os
 
 __all__ = ["MIN_PAIRS", "MIN_POINTS", "available", "enabled", "set_enabled", "use_for"]
 
-#: by default a search uses the compiled loop from this many points (evaluation points + nodes)
+#: by default a search or an MLS build uses the compiled loops from this many points
+#: (evaluation points + nodes)
 MIN_POINTS = 50_000
 #: and an MLS solve from this many pairs
 MIN_PAIRS = 500_000

@@ -39,17 +39,19 @@ def _cholesky_inverse(m, r, t, k):
     for j in range(k):
         for b in range(j):
             r[j, b] = 0.0
-        for b in range(j, k):
+        acc = m[j, j]
+        for p in range(j):
+            acc -= r[p, j] * r[p, j]
+        if not acc > 0.0:
+            ok = False
+            acc = 1.0
+        r[j, j] = math.sqrt(acc)
+        inv_d = 1.0 / r[j, j]
+        for b in range(j + 1, k):
             acc = m[j, b]
             for p in range(j):
                 acc -= r[p, j] * r[p, b]
-            if b == j:
-                if not acc > 0.0:
-                    ok = False
-                    acc = 1.0
-                r[j, j] = math.sqrt(acc)
-            else:
-                r[j, b] = acc / r[j, j]
+            r[j, b] = acc * inv_d
     for a in range(k):
         for b in range(k):
             t[a, b] = 0.0
@@ -103,89 +105,119 @@ def _fast_derivatives(indptr, dx, phi, scale, exps, cols, fac, deg, vals, cond):
     cond : float64 (n,), output
     """
     n = indptr.size - 1
+    width = 0
+    for i in range(n):
+        width = max(width, indptr[i + 1] - indptr[i])
+    work = new_work(exps, cols.size, width)
+    for i in range(n):
+        lo, hi = indptr[i], indptr[i + 1]
+        cond[i] = solve_point(dx[:, lo:hi], phi[lo:hi], scale[i], exps, cols, fac, deg, work)
+        for al in range(cols.size):
+            out = vals[al]
+            for q in range(hi - lo):
+                out[lo + q] = work[3][al, q]
+
+
+@nb.njit(cache=True)
+def new_work(exps, n_alpha, width):
+    """The per-point work arrays of ``solve_point`` for rows of up to ``width`` neighbours:
+    (a_rows, b_rows (k, width), root (width,), psi (n_alpha, width), powers (dim, m + 1,
+    width), the six (k, k) matrices m, g, r, t1, t2, t, image (k, n_alpha))."""
     k, dim = exps.shape
-    n_alpha = cols.size
     order = 0
     for c in range(k):
         total = 0
         for d in range(dim):
             total += exps[c, d]
         order = max(order, total)
-    width = 0
-    for i in range(n):
-        width = max(width, indptr[i + 1] - indptr[i])
-    a_rows = np.empty((k, width))
-    b_rows = np.empty((k, width))
-    root = np.empty(width)
-    psi = np.empty(width)
-    powers = np.empty((dim, order + 1))
-    m = np.empty((k, k))
-    g = np.empty((k, k))
-    r = np.empty((k, k))
-    t1 = np.empty((k, k))
-    t2 = np.empty((k, k))
-    t = np.empty((k, k))
-    image = np.empty((k, n_alpha))
-    for i in range(n):
-        lo, hi = indptr[i], indptr[i + 1]
-        kk = hi - lo
-        s_i = scale[i]
+    square = np.empty((6, k, k))
+    return (
+        np.empty((k, width)),
+        np.empty((k, width)),
+        np.empty(width),
+        np.empty((n_alpha, width)),
+        np.empty((dim, order + 1, width)),
+        square,
+        np.empty((k, n_alpha)),
+    )
+
+
+@nb.njit(cache=True, fastmath=_FLAGS)
+def solve_point(dx, phi, s_i, exps, cols, fac, deg, work):
+    """Ψ^[α] of one point's neighbours into ``psi[:, :kk]`` of ``work``; returns κ_F (``inf`` if a
+    pivot failed).
+
+    dx (dim, kk) are the neighbours' displacements, phi (kk,) their window values, s_i the
+    point's reference scale, ``work`` the arrays of ``new_work``; the other arguments as in
+    ``_fast_derivatives``.
+    """
+    kk = phi.size
+    k, dim = exps.shape
+    n_alpha = cols.size
+    a_rows, b_rows, root, psi, powers, square, image = work
+    order = powers.shape[1] - 1
+    m, g, r, t1, t2, t = square[0], square[1], square[2], square[3], square[4], square[5]
+    # the rows a_I = √Φ_I P_m(ξ_I), ξ_I = dx_I / s, one monomial at a time over the
+    # neighbours (unit-stride loops the compiler vectorises)
+    for q in range(kk):
+        root[q] = math.sqrt(phi[q])
+    for d in range(dim):
         for q in range(kk):
-            root[q] = math.sqrt(phi[lo + q])
-            for d in range(dim):
-                v = dx[d, lo + q] / s_i
-                powers[d, 0] = 1.0
-                for e in range(1, order + 1):
-                    powers[d, e] = powers[d, e - 1] * v
-            for c in range(k):
-                v = root[q]
-                for d in range(dim):
-                    v *= powers[d, exps[c, d]]
-                a_rows[c, q] = v
-        # pass 1: M = AᵀA, T₁ = R₁⁻¹
-        _gram_upper(a_rows, kk, m, k)
-        ok = _cholesky_inverse(m, r, t1, k)
-        # pass 2: B = A T₁ (rows b_I), G = BᵀB, T₂ = R₂⁻¹
-        for c in range(k):
+            powers[d, 1, q] = dx[d, q] / s_i
+        for e in range(2, order + 1):
             for q in range(kk):
-                b_rows[c, q] = 0.0
-            for a in range(c + 1):
-                coef = t1[a, c]
+                powers[d, e, q] = powers[d, e - 1, q] * powers[d, 1, q]
+    for c in range(k):
+        for q in range(kk):
+            a_rows[c, q] = root[q]
+        for d in range(dim):
+            e = exps[c, d]
+            if e:
                 for q in range(kk):
-                    b_rows[c, q] += a_rows[a, q] * coef
-        _gram_upper(b_rows, kk, g, k)
-        ok = _cholesky_inverse(g, r, t2, k) and ok
-        # T = T₁T₂ = R⁻¹ (both upper triangular)
-        for a in range(k):
-            for b in range(k):
-                acc = 0.0
-                for c in range(a, b + 1):
-                    acc += t1[a, c] * t2[c, b]
-                t[a, b] = acc
-        total = 0.0
-        for a in range(k):
-            row = 0.0
-            for b in range(k):
-                row += t[a, b] * t[a, b]
-            total += m[a, a] * row
-        c_i = math.sqrt(k * total)
-        cond[i] = c_i if (ok and math.isfinite(c_i)) else np.inf
-        # image_α = T₂ (row cols[α] of T)ᵀ (α!/s^|α|): G⁻¹T₁ᵀ e_α, scaled
-        for al in range(n_alpha):
-            col = cols[al]
-            f = fac[al] / s_i ** deg[al]
-            for a in range(k):
-                acc = 0.0
-                for b in range(a, k):
-                    acc += t2[a, b] * t[col, b]
-                image[a, al] = acc * f
-        for al in range(n_alpha):
+                    a_rows[c, q] *= powers[d, e, q]
+    # pass 1: M = AᵀA, T₁ = R₁⁻¹
+    _gram_upper(a_rows, kk, m, k)
+    ok = _cholesky_inverse(m, r, t1, k)
+    # pass 2: B = A T₁ (rows b_I), G = BᵀB, T₂ = R₂⁻¹
+    for c in range(k):
+        for q in range(kk):
+            b_rows[c, q] = 0.0
+        for a in range(c + 1):
+            coef = t1[a, c]
             for q in range(kk):
-                psi[q] = 0.0
-            for a in range(k):
-                coef = image[a, al]
-                for q in range(kk):
-                    psi[q] += b_rows[a, q] * coef
-            out = vals[al]
+                b_rows[c, q] += a_rows[a, q] * coef
+    _gram_upper(b_rows, kk, g, k)
+    ok = _cholesky_inverse(g, r, t2, k) and ok
+    # T = T₁T₂ = R⁻¹ (both upper triangular)
+    for a in range(k):
+        for b in range(k):
+            acc = 0.0
+            for c in range(a, b + 1):
+                acc += t1[a, c] * t2[c, b]
+            t[a, b] = acc
+    total = 0.0
+    for a in range(k):
+        row = 0.0
+        for b in range(k):
+            row += t[a, b] * t[a, b]
+        total += m[a, a] * row
+    c_i = math.sqrt(k * total)
+    # image_α = T₂ (row cols[α] of T)ᵀ (α!/s^|α|): G⁻¹T₁ᵀ e_α, scaled
+    for al in range(n_alpha):
+        col = cols[al]
+        f = fac[al] / s_i ** deg[al]
+        for a in range(k):
+            acc = 0.0
+            for b in range(a, k):
+                acc += t2[a, b] * t[col, b]
+            image[a, al] = acc * f
+    for al in range(n_alpha):
+        for q in range(kk):
+            psi[al, q] = 0.0
+        for a in range(k):
+            coef = image[a, al]
             for q in range(kk):
-                out[lo + q] = psi[q] * root[q]
+                psi[al, q] += b_rows[a, q] * coef
+        for q in range(kk):
+            psi[al, q] *= root[q]
+    return c_i if (ok and math.isfinite(c_i)) else np.inf

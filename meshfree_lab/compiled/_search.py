@@ -58,6 +58,15 @@ def _gap(xa, box, cell):
 
 
 @nb.njit(cache=True, inline="always")
+def _beyond_reach(xq, qa, c0, c1, c2, lo, cell, largest):
+    """True when the cell (c0, c1, c2) lies farther from query qa than ``largest``."""
+    g0 = _gap(xq[qa, 0], lo[0] + c0 * cell, cell)
+    g1 = _gap(xq[qa, 1], lo[1] + c1 * cell, cell)
+    g2 = _gap(xq[qa, 2], lo[2] + c2 * cell, cell)
+    return g0 * g0 + g1 * g1 + g2 * g2 > largest * largest * (1.0 + 1e-9)
+
+
+@nb.njit(cache=True, inline="always")
 def _cell_range(xa, reach, lo, cell, n_cells):
     # the widening covers the rounding of xa ± reach: a cell too many, never one too few
     reach = reach * (1.0 + 1e-9)
@@ -95,15 +104,16 @@ def _scan(
     """Count (``fill`` False: into indptr[a + 1]) or write the pairs of every query point.
 
     Pair (a, b) is kept when r < R, R = rad_q[a] (gather) or rad_s[b] (scatter); the
-    displacement is xs[b] − xq[a] and r = sqrt(Σ_d dx_d²), summed over d in order.
+    displacement is xs[b] − x_a (x_a = xq[qa], a = q_order[qa]) and r = sqrt(Σ_d dx_d²),
+    summed over d in order.
     """
     dim = dx_out.shape[0]
     for qa in range(q_order.size):
         a = q_order[qa]
         reach = rad_q[a] if gather else reach_s
-        l0, h0 = _cell_range(xq[a, 0], reach, lo[0], cell, shape[0])
-        l1, h1 = _cell_range(xq[a, 1], reach, lo[1], cell, shape[1])
-        l2, h2 = _cell_range(xq[a, 2], reach, lo[2], cell, shape[2])
+        l0, h0 = _cell_range(xq[qa, 0], reach, lo[0], cell, shape[0])
+        l1, h1 = _cell_range(xq[qa, 1], reach, lo[1], cell, shape[1])
+        l2, h2 = _cell_range(xq[qa, 2], reach, lo[2], cell, shape[2])
         k = 0
         for c0 in range(l0, h0 + 1):
             for c1 in range(l1, h1 + 1):
@@ -112,18 +122,13 @@ def _scan(
                     s0, s1 = start[c], start[c + 1]
                     if s0 == s1:
                         continue
-                    if not gather:
-                        # skip a cell whose largest radius cannot reach the point
-                        g0 = _gap(xq[a, 0], lo[0] + c0 * cell, cell)
-                        g1 = _gap(xq[a, 1], lo[1] + c1 * cell, cell)
-                        g2 = _gap(xq[a, 2], lo[2] + c2 * cell, cell)
-                        gap2 = g0 * g0 + g1 * g1 + g2 * g2
-                        if gap2 > cellmax[c] * cellmax[c] * (1.0 + 1e-9):
-                            continue
+                    # skip a cell whose largest radius cannot reach the point
+                    if not gather and _beyond_reach(xq, qa, c0, c1, c2, lo, cell, cellmax[c]):
+                        continue
                     for s in range(s0, s1):
-                        t0 = xs[s, 0] - xq[a, 0]
-                        t1 = xs[s, 1] - xq[a, 1]
-                        t2 = xs[s, 2] - xq[a, 2]
+                        t0 = xs[s, 0] - xq[qa, 0]
+                        t1 = xs[s, 1] - xq[qa, 1]
+                        t2 = xs[s, 2] - xq[qa, 2]
                         rr = t0 * t0 + t1 * t1 + t2 * t2  # unused coordinates are 0: exact
                         big = rad_q[a] if gather else rad_s[s]
                         if rr < big * big * 1.000001:
@@ -133,7 +138,7 @@ def _scan(
                                     buf_j[k] = ids[s]
                                     buf_r[k] = r
                                     for d in range(dim):
-                                        buf_dx[d, k] = xs[s, d] - xq[a, d]
+                                        buf_dx[d, k] = xs[s, d] - xq[qa, d]
                                 k += 1
         if not fill:
             indptr[a + 1] = k
@@ -170,24 +175,14 @@ def _cell_max(rad_s, start):
     return out
 
 
-def radius_pairs(x_eval, x_nodes, rad, gather):
-    """All (i, j) with |x_nodes[j] − x_eval[i]| < R, sorted by (i, j), or ``None``.
+def scatter_grid(x_eval, x_nodes, rad, gather):
+    """The cell list of a radius search, or ``None`` when a cell list would be slow.
 
-    Parameters
-    ----------
-    x_eval : ndarray, shape (n_eval, dim), dim ≤ 3
-    x_nodes : ndarray, shape (n_nodes, dim)
-    rad : ndarray, shape (n_nodes,) (scatter, R = rad[j]) or (n_eval,) (``gather``, R = rad[i])
-    gather : bool
-
-    Returns
-    -------
-    (i, j, dx, r, counts) or None
-        As ``neighbors.find_pairs`` builds them: i, j int64 (P,), dx (P, dim) with each
-        coordinate contiguous, r (P,), counts (n_eval,).  ``None`` when a cell list would
-        be slow for these points (radii spread more than ``MAX_RADIUS_SPREAD`` in a scatter
-        search, or points so unevenly spread that the cells had to grow); the caller then
-        uses the k-d tree.
+    Parameters as ``radius_pairs``.  Returns the arguments of ``_scan`` before ``indptr``:
+    (xq, q_order, xs, order, rad_s, rad_q, gather, reach, cell, lo, shape, start, cellmax),
+    the evaluation points sorted cell by cell (padded to three coordinates) and that order, the nodes
+    sorted by cell (padded) and their original indices, the radii (sorted with the nodes in a
+    scatter search), the largest radius, the cells and each cell's largest radius.
     """
     n_eval, dim = x_eval.shape
     n_nodes = len(x_nodes)
@@ -212,17 +207,42 @@ def radius_pairs(x_eval, x_nodes, rad, gather):
     # padded to three coordinates (zeros): the loops then have a fixed length
     xs = np.zeros((n_nodes, 3))
     xs[:, :dim] = x_nodes[order]
-    xq = np.zeros((n_eval, 3))
-    xq[:, :dim] = x_eval
     q_order, _ = _counting_sort(_cell_ids(x_eval, cell, lo, shape), ncell)
+    xq = np.zeros((n_eval, 3))
+    xq[:, :dim] = x_eval[q_order]  # in visiting order: read in sequence
     if gather:
         rad_s, cellmax, rad_q, reach = np.zeros(0), np.zeros(0), np.ascontiguousarray(rad), 0.0
     else:
         rad_s = np.ascontiguousarray(rad[order])
         cellmax, rad_q, reach = _cell_max(rad_s, start), np.zeros(0), r_max
+    return xq, q_order, xs, order, rad_s, rad_q, gather, reach, cell, lo, shape, start, cellmax
+
+
+def radius_pairs(x_eval, x_nodes, rad, gather):
+    """All (i, j) with |x_nodes[j] − x_eval[i]| < R, sorted by (i, j), or ``None``.
+
+    Parameters
+    ----------
+    x_eval : ndarray, shape (n_eval, dim), dim ≤ 3
+    x_nodes : ndarray, shape (n_nodes, dim)
+    rad : ndarray, shape (n_nodes,) (scatter, R = rad[j]) or (n_eval,) (``gather``, R = rad[i])
+    gather : bool
+
+    Returns
+    -------
+    (i, j, dx, r, counts) or None
+        As ``neighbors.find_pairs`` builds them: i, j int64 (P,), dx (P, dim) with each
+        coordinate contiguous, r (P,), counts (n_eval,).  ``None`` when a cell list would
+        be slow for these points (radii spread more than ``MAX_RADIUS_SPREAD`` in a scatter
+        search, or points so unevenly spread that the cells had to grow); the caller then
+        uses the k-d tree.
+    """
+    args = scatter_grid(x_eval, x_nodes, rad, gather)
+    if args is None:
+        return None
+    n_eval, dim = x_eval.shape
     indptr = np.zeros(n_eval + 1, dtype=np.int64)
     none_i, none_f, none_d = np.zeros(0, np.int64), np.zeros(0), np.zeros((dim, 0))
-    args = (xq, q_order, xs, order, rad_s, rad_q, gather, reach, cell, lo, shape, start, cellmax)
     _scan(*args, indptr, none_i, none_i, none_d, none_f, False, none_i, none_d, none_f, none_i)
     counts = indptr[1:].copy()
     np.cumsum(counts, out=indptr[1:])
