@@ -85,7 +85,11 @@ arithmetic block by block (``_fast_blocked``): the points are grouped by neighbo
 so that a block's neighbour lists form dense (b, K, k) arrays and every sum over neighbours
 is a batched matrix product; a point above ``cond_max`` sends the call to the per-pair path,
 which names it.  ``benchmarks/bench_mls.py`` times it against the normal-equations solve.
-Supports for scattered nodes: ``knn_support`` (every point seen by its k nearest nodes).
+For large inputs, with Numba installed, the whole fast build runs as compiled passes
+(``compiled._build``: the same pairs, the same CholeskyQR2, operators equal to round-off);
+a point it cannot accept goes back to the NumPy path, which refuses it by name.
+Supports for scattered nodes: ``knn_support`` (every point seen by its k nearest nodes,
+all of them when several are tied at the k-th distance).
 """
 
 from __future__ import annotations

@@ -55,14 +55,15 @@ def per_node_radius(radius, n, name="radius", what="one per node"):
     return rad
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Pairs:
     """Neighbour pairs between evaluation points and nodes, sorted by (i, j).
 
     Attributes
     ----------
     i : ndarray of int, shape (P,)
-        Index of the evaluation point.
+        Index of the evaluation point.  Pairs built from row offsets (``indptr``) form it
+        on first access (8 bytes per pair that a caller using ``indptr`` never writes).
     j : ndarray of int, shape (P,)
         Index of the node.
     dx : ndarray, shape (P, dim)
@@ -71,30 +72,60 @@ class Pairs:
         Distance |dx|.
     n_eval, n_nodes : int
         Numbers of evaluation points and nodes (the shape of the operators).
+    indptr : ndarray of int, shape (n_eval + 1,)
+        The pairs of point i are ``indptr[i]:indptr[i + 1]`` (formed on first access when
+        the pairs were given by ``i``).
+
+    Parameters
+    ----------
+    i, j, dx, r, n_eval, n_nodes
+        As the attributes; ``i`` may be ``None`` when ``indptr`` is given.
+    indptr : ndarray of int, shape (n_eval + 1,), optional
     """
 
-    i: np.ndarray
     j: np.ndarray
     dx: np.ndarray
     r: np.ndarray
     n_eval: int
     n_nodes: int
 
+    def __init__(self, i, j, dx, r, n_eval, n_nodes, *, indptr=None):
+        if i is None and indptr is None:
+            raise ValueError("give the point index i of every pair, or the row offsets indptr")
+        for name, value in (("j", j), ("dx", dx), ("r", r), ("n_eval", n_eval)):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "n_nodes", n_nodes)
+        object.__setattr__(self, "_i", i)
+        object.__setattr__(self, "_indptr", indptr)
+
+    @property
+    def i(self):
+        if self._i is None:
+            point = np.arange(self.n_eval, dtype=np.int64)
+            object.__setattr__(self, "_i", np.repeat(point, np.diff(self._indptr)))
+        return self._i
+
+    @property
+    def indptr(self):
+        if self._indptr is None:
+            offsets = np.zeros(self.n_eval + 1, dtype=np.int64)
+            np.cumsum(np.bincount(self._i, minlength=self.n_eval), out=offsets[1:])
+            object.__setattr__(self, "_indptr", offsets)
+        return self._indptr
+
     def __len__(self):
-        return int(self.i.size)
+        return int(self.j.size)
 
     def counts(self):
         """Number of neighbours of every evaluation point, shape (n_eval,)."""
-        return np.bincount(self.i, minlength=self.n_eval)
+        return np.diff(self.indptr)
 
     def matrix(self, values):
         """CSR matrix of shape (n_eval, n_nodes) with ``values[p]`` at (i[p], j[p])."""
         values = np.asarray(values, dtype=float)
-        if values.shape != self.i.shape:
-            raise ValueError(f"values must have shape {self.i.shape}, got {values.shape}")
-        indptr = np.zeros(self.n_eval + 1, dtype=np.int64)
-        np.cumsum(self.counts(), out=indptr[1:])
-        return sp.csr_matrix((values, self.j, indptr), shape=(self.n_eval, self.n_nodes))
+        if values.shape != self.j.shape:
+            raise ValueError(f"values must have shape {self.j.shape}, got {values.shape}")
+        return sp.csr_matrix((values, self.j, self.indptr), shape=(self.n_eval, self.n_nodes))
 
 
 def find_pairs(x_eval, x_nodes, radius, *, eval_radius=None):
@@ -143,8 +174,8 @@ def find_pairs(x_eval, x_nodes, radius, *, eval_radius=None):
 
         found = radius_pairs(x_eval, x_nodes, rad, gather)
         if found is not None:
-            i, j, dx, r, _ = found
-            return Pairs(i, j, dx, r, n_eval, n_nodes)
+            indptr, j, dx, r = found
+            return Pairs(None, j, dx, r, n_eval, n_nodes, indptr=indptr)
     if n_eval and n_nodes and rad.min() == rad.max() and _same_points(x_eval, x_nodes):
         i, j, counts = _self_pairs(x_nodes, float(rad[0]))
     else:

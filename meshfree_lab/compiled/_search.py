@@ -158,7 +158,8 @@ def _scan(
         row = indptr[a]
         for p in range(k):
             src = perm[p]
-            i_out[row + p] = a
+            if i_out.size:
+                i_out[row + p] = a
             j_out[row + p] = buf_j[src]
             r_out[row + p] = buf_r[src]
             for d in range(dim):
@@ -230,9 +231,10 @@ def radius_pairs(x_eval, x_nodes, rad, gather):
 
     Returns
     -------
-    (i, j, dx, r, counts) or None
-        As ``neighbors.find_pairs`` builds them: i, j int64 (P,), dx (P, dim) with each
-        coordinate contiguous, r (P,), counts (n_eval,).  ``None`` when a cell list would
+    (indptr, j, dx, r) or None
+        As ``neighbors.find_pairs`` builds them: the pairs of point i are indptr[i]:indptr[i+1]
+        (int64, (n_eval + 1,)), j int64 (P,), dx (P, dim) with each coordinate contiguous,
+        r (P,); the point index i of each pair is not written (``Pairs.i`` forms it on demand).  ``None`` when a cell list would
         be slow for these points (radii spread more than ``MAX_RADIUS_SPREAD`` in a scatter
         search, or points so unevenly spread that the cells had to grow); the caller then
         uses the k-d tree.
@@ -248,12 +250,11 @@ def radius_pairs(x_eval, x_nodes, rad, gather):
     np.cumsum(counts, out=indptr[1:])
     n_pairs = int(indptr[-1])
     width = int(counts.max()) if n_eval else 0
-    i = np.empty(n_pairs, dtype=np.int64)
     j = np.empty(n_pairs, dtype=np.int64)
     dx = np.empty((dim, n_pairs))
     r = np.empty(n_pairs)
     _scan(
-        *args, indptr, i, j, dx, r, True,
+        *args, indptr, none_i, j, dx, r, True,
         np.empty(width, np.int64), np.empty((dim, width)), np.empty(width), np.empty(width, np.int64),
     )  # fmt: skip
-    return i, j, dx.T, r, counts
+    return indptr, j, dx.T, r
