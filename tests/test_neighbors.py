@@ -77,3 +77,22 @@ def test_one_dimensional_input_is_a_line_of_points():
 def test_bad_input(kwargs, word):
     with pytest.raises(ValueError, match=word):
         find_pairs(**kwargs)
+
+
+def test_pairs_from_row_offsets_form_the_point_index_on_demand():
+    """Pairs built from indptr (as the compiled search builds them) equal pairs built from i:
+    the same i, counts, offsets and CSR matrix; one of the two must be given."""
+    from meshfree_lab.neighbors import Pairs
+
+    rng = np.random.default_rng(4)
+    x = rng.random((60, 2))
+    ref = find_pairs(x, x, 0.2)
+    lazy = Pairs(None, ref.j, ref.dx, ref.r, ref.n_eval, ref.n_nodes, indptr=ref.indptr)
+    assert lazy._i is None  # nothing formed before it is asked for
+    assert np.array_equal(lazy.counts(), ref.counts()) and lazy._i is None
+    assert np.array_equal(lazy.i, ref.i) and lazy.i.dtype == np.int64
+    assert np.array_equal(ref.indptr, np.r_[0, np.cumsum(np.bincount(ref.i, minlength=60))])
+    values = rng.random(len(ref))
+    assert (abs(lazy.matrix(values) - ref.matrix(values))).max() == 0.0
+    with pytest.raises(ValueError, match="indptr"):
+        Pairs(None, ref.j, ref.dx, ref.r, 60, 60)
