@@ -41,6 +41,7 @@ METHODS = {
     "sph.physical_viscosity",
     "sph.state",
     "sph.boundaries",
+    "sph._neighbour_list",
     "sph.model",
     "sph.time_loop",
     "sph.integrate",

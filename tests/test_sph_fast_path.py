@@ -20,8 +20,9 @@ from meshfree_lab.problems import variable_h_cloud as variable_h
 from meshfree_lab.problems.shock_tube_sod import initial_state
 from meshfree_lab.sph import equations as eq
 from meshfree_lab.sph import model as sph_model
+from meshfree_lab.sph._neighbour_list import _line_pairs
 from meshfree_lab.sph.boundaries import Free, Periodic, Walls
-from meshfree_lab.sph.model import NeighborCache, SPHModel, _line_pairs
+from meshfree_lab.sph.model import NeighborCache, SPHModel
 from meshfree_lab.sph.physical_viscosity import (
     morris_factor,
     morris_heating,

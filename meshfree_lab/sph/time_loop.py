@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshfree_lab.sph import equations as eq
-from meshfree_lab.sph.model import NeighborCache
+from meshfree_lab.sph._neighbour_list import NeighborCache
 from meshfree_lab.sph.state import ParticleState
 from meshfree_lab.validation import positive_int, real_scalar
 
