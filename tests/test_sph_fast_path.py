@@ -273,6 +273,58 @@ def test_a_run_on_a_reused_list_ends_where_fresh_searches_do(make, skin):
         assert np.abs(a - b).max() <= 1e-11 * np.abs(b).max(), name
 
 
+def _rates_arrays(rates):
+    return {k: v.copy() for k, v in vars(rates).items() if isinstance(v, np.ndarray)}
+
+
+@pytest.mark.parametrize("block", [None, 97], ids=["one block", "blocks of 97 pairs"])
+def test_rates_on_a_reused_cache_are_those_of_a_fresh_one(block, monkeypatch):
+    # the work arrays a cache lends are overwritten by its next evaluation: no rate may be
+    # one of them, and a longer list (more pairs after the rebuild) must not see stale ones
+    if block is not None:
+        monkeypatch.setattr(sph_model, "_BLOCK", block)
+    model = tg.periodic_model("cubic", 10.0, 0.0, nu=0.01, shift=0.5)
+    sparse, dense = tg.lattice_state(10, 0.01, perturb=0.25), tg.lattice_state(14, 0.01)
+    for state in (sparse, dense):
+        state.x = model.boundary.wrap(state.x)
+    cache = NeighborCache()
+    first = model.evaluate(sparse.copy(), cache)
+    kept = _rates_arrays(first)
+    second = model.evaluate(dense.copy(), cache)
+    third = model.evaluate(sparse.copy(), cache)
+    assert cache.rebuilds == 3 and second.n_pairs > first.n_pairs
+    for name, value in _rates_arrays(first).items():
+        assert np.array_equal(value, kept[name]), name  # untouched by the later evaluations
+    for state, got in ((dense, second), (sparse, third)):
+        fresh = _rates_arrays(model.evaluate(state.copy(), NeighborCache()))
+        for name, value in _rates_arrays(got).items():
+            assert np.array_equal(value, fresh[name]), name
+
+
+def test_an_evaluation_on_a_warm_cache_allocates_no_pair_sized_array():
+    import tracemalloc
+
+    model = tg.periodic_model("cubic", 10.0, 0.0, nu=0.01, shift=0.5)
+    state = tg.lattice_state(40, 0.01, perturb=0.25)
+    state.x = model.boundary.wrap(state.x)
+    cache = NeighborCache()
+    for _ in range(2):  # the list is built and the work arrays lent once
+        model.evaluate(state, cache)
+    tracemalloc.start()
+    try:
+        before, _ = tracemalloc.get_traced_memory()
+        model.evaluate(state, cache)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert cache.rebuilds == 1
+    pair_array = 8 * len(cache._nb.a)  # bytes of one float array over the pairs
+    assert len(cache._nb.a) > 10 * state.n  # a pair array is larger than a particle array
+    # what is left are particle-sized arrays (the rates, ghosts' velocities): their peak
+    # stays below a few pair arrays, where the pass with temporaries held a few dozen
+    assert peak - before < 3 * pair_array
+
+
 def test_the_trusted_copy_is_a_copy():
     state = initial_state(40)
     twin = state.copy()
