@@ -16,8 +16,6 @@ from ``meshfree_lab.sph.model`` or ``meshfree_lab.sph.integrate``.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
-
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -35,57 +33,60 @@ class _Scratch:
     ``reset(length)`` starts a pass over arrays of ``length`` elements: every array is free
     again.  ``real()`` and ``flag()`` lend the next free float64 or bool array, a view of the
     first ``length`` elements of a buffer that survives the pass (uninitialised: the borrower
-    writes it whole).  The arrays lent inside ``with scratch.frame():`` are free again after
-    it.  A buffer is allocated only when a pass needs more arrays, or longer ones, than any
-    pass before; from then on a pass of the same shape allocates nothing.
+    writes it whole).  ``release(mark)`` frees again what was lent since ``mark()``.  A
+    buffer is allocated only when a pass needs more arrays, or longer ones, than any pass
+    before; from then on a pass of the same shape allocates nothing.
     """
 
     def __init__(self):
-        self._buffers = {_REAL: [], _FLAG: []}
-        self._lent = dict.fromkeys(self._buffers, 0)
-        self._capacity = 0
-        self.length = 0
+        self._capacity, self.length = 0, -1
+        self._reals, self._flags = [], []  # buffers of the capacity
+        self._real_views, self._flag_views = [], []  # their first ``length`` elements
+        self._next_real = self._next_flag = 0
 
     def reset(self, length):
         """Start a pass over arrays of ``length`` elements; returns the pool."""
         if length > self._capacity:  # with headroom: a rebuilt list is often a little longer
-            for pool in self._buffers.values():
-                pool.clear()
-            self._capacity = length + length // 8
-        self.length = length
-        for key in self._lent:
-            self._lent[key] = 0
+            self._reals, self._flags = [], []
+            self._capacity, self.length = length + length // 8, -1
+        if length != self.length:
+            self.length = length
+            self._real_views = [buffer[:length] for buffer in self._reals]
+            self._flag_views = [buffer[:length] for buffer in self._flags]
+        self._next_real = self._next_flag = 0
         return self
-
-    def _lend(self, dtype):
-        pool, k = self._buffers[dtype], self._lent[dtype]
-        if k == len(pool):
-            pool.append(np.empty(self._capacity, dtype))
-        self._lent[dtype] = k + 1
-        return pool[k][: self.length]
 
     def real(self):
         """A free float64 work array, shape (length,)."""
-        return self._lend(_REAL)
+        k = self._next_real
+        self._next_real = k + 1
+        if k == len(self._real_views):
+            self._reals.append(np.empty(self._capacity))
+            self._real_views.append(self._reals[k][: self.length])
+        return self._real_views[k]
 
     def flag(self):
         """A free bool work array, shape (length,)."""
-        return self._lend(_FLAG)
+        k = self._next_flag
+        self._next_flag = k + 1
+        if k == len(self._flag_views):
+            self._flags.append(np.empty(self._capacity, dtype=bool))
+            self._flag_views.append(self._flags[k][: self.length])
+        return self._flag_views[k]
 
-    @contextmanager
-    def frame(self):
-        """Lend arrays for the body of a ``with`` block only."""
-        saved = dict(self._lent)
-        try:
-            yield self
-        finally:
-            self._lent.update(saved)
+    def mark(self):
+        """The state of the pool, for ``release``."""
+        return self._next_real, self._next_flag
+
+    def release(self, mark):
+        """Free again the arrays lent since ``mark`` (they must no longer be used)."""
+        self._next_real, self._next_flag = mark
 
 
 def _gather(values, index, out):
     """``values[index]`` written into ``out`` (no temporary), shape (P,)."""
     # mode="clip": the indices are valid; the default "raise" buffers ``out``
-    return np.take(values, index, out=out, mode="clip")
+    return values.take(index, out=out, mode="clip")
 
 
 def _pair_radius(support, h_a, h_b, rule):
@@ -235,10 +236,12 @@ class _Neighbours:
         formed in the block work arrays (inside a pass begun by ``scratch``).
         """
         work = self.block_work
-        with work.frame():
-            to_a = np.multiply(term, factor_b, out=work.real())
-            to_b = np.multiply(term, factor_a, out=work.real()) if self.symmetric else None
-            return self.add(to_a, to_b)
+        mark = work.mark()
+        to_a = np.multiply(term, factor_b, out=work.real())
+        to_b = np.multiply(term, factor_a, out=work.real()) if self.symmetric else None
+        out = self.add(to_a, to_b)
+        work.release(mark)
+        return out
 
     def add(self, to_a, to_b=None):
         """Σ over the pairs of each real particle of ``to_a`` (added to a) and, when the list
@@ -264,21 +267,20 @@ class _Neighbours:
         self.x_all = x_all
         work = self.pair_work.reset(len(self.a))
         self.xab = []
-        for k in range(dim):
-            d = _gather(x[:, k], self.a, work.real())
-            with work.frame():
-                d -= _gather(x_all[:, k], self.b, work.real())
-            self.xab.append(d)
+        self.xab = [_gather(x[:, k], self.a, work.real()) for k in range(dim)]
         self.r = work.real()
+        mark = work.mark()
+        other = work.real()
+        for k in range(dim):
+            self.xab[k] -= _gather(x_all[:, k], self.b, other)
         if dim == 1:
             np.abs(self.xab[0], out=self.r)
-            return
-        r2 = np.multiply(self.xab[0], self.xab[0], out=self.r)
-        with work.frame():
-            square = work.real()
+        else:
+            r2 = np.multiply(self.xab[0], self.xab[0], out=self.r)
             for k in range(1, dim):
-                r2 += np.multiply(self.xab[k], self.xab[k], out=square)
-        np.sqrt(r2, out=r2)
+                r2 += np.multiply(self.xab[k], self.xab[k], out=other)
+            np.sqrt(r2, out=r2)
+        work.release(mark)
 
 
 class NeighborCache:

@@ -235,40 +235,43 @@ def _profile(kernel, q, f, df, work):
 
     The cubic spline is written without branches, f = ¼(2 − q)₊³ − (1 − q)₊³ and
     f' = 3(1 − q)₊² − ¾(2 − q)₊² (the same polynomials as ``CubicSpline._f``, equal
-    to round-off), its temporaries lent by ``work`` (``_Scratch``); other kernels use
-    their own profile.  ``q``, ``f``, ``df``: shape (P,).
+    to round-off), its temporaries lent by ``work`` (``_Scratch``) and ``q`` overwritten;
+    other kernels use their own profile.  ``q``, ``f``, ``df``: shape (P,).
     """
     if type(kernel) is not CubicSpline:
         f[...], df[...] = kernel._f(q), kernel._df(q)
         return
-    with work.frame():
-        a, b = np.subtract(2.0, q, out=work.real()), np.subtract(1.0, q, out=work.real())
-        np.maximum(a, 0.0, out=a)
-        np.maximum(b, 0.0, out=b)
-        a2, b2 = np.multiply(a, a, out=work.real()), np.multiply(b, b, out=work.real())
-        np.multiply(a2, 0.25, out=f)
-        f *= a
-        f -= np.multiply(b2, b, out=b)
-        np.multiply(b2, 3.0, out=df)
-        a2 *= 0.75
-        df -= a2
+    b = np.subtract(1.0, q, out=work.real())
+    a = np.subtract(2.0, q, out=q)
+    np.maximum(a, 0.0, out=a)
+    np.maximum(b, 0.0, out=b)
+    a2, b2 = np.multiply(a, a, out=work.real()), np.multiply(b, b, out=work.real())
+    np.multiply(a2, 0.25, out=f)
+    f *= a
+    f -= np.multiply(b2, b, out=b)
+    np.multiply(b2, 3.0, out=df)
+    a2 *= 0.75
+    df -= a2
 
 
 def _kernel_and_slope(kernel, r, h, w, dwdr, work):
     """W(r, h) and dW/dr(r, h) = C/hⁿ f(r/h), C/hⁿ⁺¹ f'(r/h), written into ``w`` and ``dwdr``.
 
-    ``r``, ``h``, ``w``, ``dwdr``: shape (P,); the temporaries are lent by ``work``.
+    ``r``, ``h``, ``w``, ``dwdr``: shape (P,); the temporaries are lent by ``work`` and
+    returned to it.
     """
-    with work.frame():
-        inv_h = np.divide(1.0, h, out=work.real())
-        _profile(kernel, np.multiply(r, inv_h, out=work.real()), w, dwdr, work)
-        scale = work.real()
-        np.copyto(scale, inv_h)
-        scale **= kernel.dim
-        scale *= kernel.constant
-        w *= scale
-        scale *= inv_h
-        dwdr *= scale
+    mark = work.mark()
+    inv_h = np.divide(1.0, h, out=work.real())
+    q = np.multiply(r, inv_h, out=work.real())
+    _profile(kernel, q, w, dwdr, work)
+    scale = q  # spent by the profile
+    np.copyto(scale, inv_h)
+    scale **= kernel.dim
+    scale *= kernel.constant
+    w *= scale
+    scale *= inv_h
+    dwdr *= scale
+    work.release(mark)
 
 
 def _kernel_values(kernel, r, h):
@@ -383,7 +386,7 @@ def _add_block_rates(model, nb, kern, fields, out):
     """Add the pair terms of the block ``nb`` (kernel values ``kern``) to the sums ``out``.
 
     Every pair-sized array is lent by the block work arrays (``nb.scratch()``) and written
-    in place; the comments give each expression.
+    in place (``tmp`` holds the short-lived ones); the comments give each expression.
     """
     v, v_all, m, rho, p, c, s = fields
     h_bar, w, g, inside = kern
@@ -391,25 +394,22 @@ def _add_block_rates(model, nb, kern, fields, out):
     a, bb, r, sym = nb.a, nb.bb, nb.r, nb.symmetric
     work = nb.scratch()
     new = work.real
+    tmp = new()
     m_b = _gather(m, bb, new())
     m_a = _gather(m, a, new()) if sym else None
     v_ab = [_gather(v[:, k], a, new()) for k in range(dim)]  # v_a − v_b
-    with work.frame():
-        v_b = new()
-        for k in range(dim):
-            v_ab[k] -= _gather(v_all[k], nb.b, v_b)
+    for k in range(dim):
+        v_ab[k] -= _gather(v_all[k], nb.b, tmp)
     vx = np.multiply(v_ab[0], nb.xab[0], out=new())  # v_ab·x_ab
-    with work.frame():
-        term = new()
-        for k in range(1, dim):
-            vx += np.multiply(v_ab[k], nb.xab[k], out=term)
+    for k in range(1, dim):
+        vx += np.multiply(v_ab[k], nb.xab[k], out=tmp)
     gvx = np.multiply(g, vx, out=new())  # v_ab·∇ₐW_ab, even under a ↔ b
     rho_a, rho_b = _gather(rho, a, new()), _gather(rho, bb, new())
+    if out.drho is not None or out.grad_c is not None:
+        vol_b = np.divide(m_b, rho_b, out=new())  # m_b/ρ_b
+        vol_a = np.divide(m_a, rho_a, out=new()) if sym else None
     if out.drho is not None:
-        with work.frame():
-            vol_b = np.divide(m_b, rho_b, out=new())
-            vol_a = np.divide(m_a, rho_a, out=new()) if sym else None
-            out.drho += nb.sum(gvx, vol_b, vol_a)
+        out.drho += nb.sum(gvx, vol_b, vol_a)
 
     s_a, s_b = _gather(s, a, new()), _gather(s, bb, new())
     coef = np.add(s_a, s_b, out=new())  # pₐ/ρₐ² + p_b/ρ_b², eq. (8)
@@ -417,47 +417,44 @@ def _add_block_rates(model, nb, kern, fields, out):
     if model.alpha > 0 or model.beta > 0:
         # Monaghan's Π_ab (viscosity.monaghan_viscosity), approaching pairs only:
         # μ = h̄ vx / (r² + ε h̄²) · [vx < 0],  Π = (β μ − α ½(c_a + c_b)) μ / (½(ρ_a + ρ_b))
-        mu, pi = new(), new()
-        with work.frame():
-            den, tmp = np.multiply(r, r, out=new()), new()
-            np.multiply(h_bar, model.eps, out=tmp)
-            tmp *= h_bar
-            den += tmp
-            np.multiply(h_bar, vx, out=mu)
-            mu /= den
-            mu *= np.less(vx, 0.0, out=work.flag())
-            np.multiply(mu, model.beta, out=pi)
-            c_ab = _gather(c, a, den)
-            c_ab += _gather(c, bb, tmp)
-            c_ab *= model.alpha * 0.5
-            pi -= c_ab
-            pi *= mu
-            rho_ab = np.add(rho_a, rho_b, out=tmp)
-            rho_ab *= 0.5
-            pi /= rho_ab
-            coef += pi
-            share = np.multiply(pi, 0.5 if model.energy_pairing == "half" else 1.0, out=tmp)
-            heat_a += share
-            heat_b += share
-            mu_abs = np.negative(mu, out=den)  # −μ · inside
-            mu_abs *= inside
-            np.maximum.at(out.mu_max, a, mu_abs)
-            if sym:
-                np.maximum.at(out.mu_max, nb.second, mu_abs)
+        mu, pi, den = new(), new(), np.multiply(r, r, out=new())
+        np.multiply(h_bar, model.eps, out=tmp)
+        tmp *= h_bar
+        den += tmp
+        np.multiply(h_bar, vx, out=mu)
+        mu /= den
+        mu *= np.less(vx, 0.0, out=work.flag())
+        np.multiply(mu, model.beta, out=pi)
+        c_ab = _gather(c, a, den)
+        c_ab += _gather(c, bb, tmp)
+        c_ab *= model.alpha * 0.5
+        pi -= c_ab
+        pi *= mu
+        rho_ab = np.add(rho_a, rho_b, out=tmp)
+        rho_ab *= 0.5
+        pi /= rho_ab
+        coef += pi
+        share = np.multiply(pi, 0.5 if model.energy_pairing == "half" else 1.0, out=tmp)
+        heat_a += share
+        heat_b += share
+        mu_abs = np.negative(mu, out=den)  # −μ · inside
+        mu_abs *= inside
+        np.maximum.at(out.mu_max, a, mu_abs)
+        if sym:
+            np.maximum.at(out.mu_max, nb.second, mu_abs)
     if model.stress is not None:
-        # coef += (R_a + R_b) (W_ab / W(Δp, h̄))ⁿ, R = −ε p/ρ² where p < 0 (viscosity.artificial_stress)
+        # + (R_a + R_b)(W_ab / W(Δp, h̄))ⁿ, R = −ε p/ρ² where p < 0 (viscosity.artificial_stress)
         stress = model.stress
-        with work.frame():
-            dp, w_dp = new(), new()
-            dp.fill(float(stress["dp"]))
-            _kernel_and_slope(model.kernel, dp, h_bar, w_dp, new(), work)
-            r_part = np.where(p < 0.0, -stress.get("epsilon", 0.2) * s, 0.0)
-            both = _gather(r_part, a, new())
-            both += _gather(r_part, bb, dp)
-            ratio = np.divide(w, w_dp, out=w_dp)
-            ratio **= stress.get("n", 4)
-            both *= ratio
-            coef += both
+        w_dp, both = new(), new()
+        tmp.fill(float(stress["dp"]))
+        _kernel_and_slope(model.kernel, tmp, h_bar, w_dp, new(), work)
+        r_part = np.where(p < 0.0, -stress.get("epsilon", 0.2) * s, 0.0)
+        _gather(r_part, a, both)
+        both += _gather(r_part, bb, tmp)
+        ratio = np.divide(w, w_dp, out=w_dp)
+        ratio **= stress.get("n", 4)
+        both *= ratio
+        coef += both
 
     # dvₐ/dt = −Σ_b m_b pull_k, odd under a ↔ b: force x_ab (8'), − visc v_ab (Morris)
     force = np.multiply(coef, g, out=coef)
@@ -468,28 +465,27 @@ def _add_block_rates(model, nb, kern, fields, out):
     if model.nu > 0:
         # Morris et al. (1997): F_ab = x_ab·∇ₐW_ab / (r_ab² + ε h̄_ab²), μ = ρν;
         # visc = ν (ρ_a + ρ_b) / (ρ_a ρ_b) · g r² / (r² + ε h̄²)
-        with work.frame():
-            visc, r2, tmp = new(), np.multiply(r, r, out=new()), new()
-            np.add(rho_a, rho_b, out=visc)
-            visc *= model.nu
-            visc /= np.multiply(rho_a, rho_b, out=tmp)
-            factor = np.multiply(g, r2, out=new())
-            np.copyto(tmp, h_bar)
-            tmp **= 2
-            tmp *= _MORRIS_EPS
-            tmp += r2
-            factor /= tmp
-            visc *= factor
-            v2 = np.multiply(v_ab[0], v_ab[0], out=r2)
-            for k in range(dim):
-                pull[k] -= np.multiply(visc, v_ab[k], out=tmp)
-                if k:
-                    v2 += np.multiply(v_ab[k], v_ab[k], out=tmp)
-            dissipated = np.multiply(visc, -0.5, out=factor)  # the viscous heating, even
-            dissipated *= v2
-            heat_a += dissipated
-            if sym:
-                heat_b += dissipated
+        visc, r2, factor = new(), np.multiply(r, r, out=new()), new()
+        np.add(rho_a, rho_b, out=visc)
+        visc *= model.nu
+        visc /= np.multiply(rho_a, rho_b, out=tmp)
+        np.multiply(g, r2, out=factor)
+        np.copyto(tmp, h_bar)
+        tmp **= 2
+        tmp *= _MORRIS_EPS
+        tmp += r2
+        factor /= tmp
+        visc *= factor
+        v2 = np.multiply(v_ab[0], v_ab[0], out=r2)
+        for k in range(dim):
+            pull[k] -= np.multiply(visc, v_ab[k], out=tmp)
+            if k:
+                v2 += np.multiply(v_ab[k], v_ab[k], out=tmp)
+        dissipated = np.multiply(visc, -0.5, out=factor)  # the viscous heating, even
+        dissipated *= v2
+        heat_a += dissipated
+        if sym:
+            heat_b += dissipated
     minus_m_b = np.negative(m_b, out=new())
     for k in range(dim):
         out.dv[:, k] += nb.sum(pull[k], minus_m_b, m_a)
@@ -498,12 +494,10 @@ def _add_block_rates(model, nb, kern, fields, out):
         heat_b *= m_a
     out.de += nb.add(heat_a, heat_b if sym else None)
     if out.grad_c is not None:
-        with work.frame():
-            vol_b = np.divide(m_b, rho_b, out=new())
-            vol_a = np.divide(np.negative(m_a, out=new()), rho_a, out=new()) if sym else None
-            term = new()
-            for k in range(dim):
-                out.grad_c[:, k] += nb.sum(np.multiply(g, nb.xab[k], out=term), vol_b, vol_a)
+        if sym:
+            np.negative(vol_a, out=vol_a)  # −m_a/ρ_a
+        for k in range(dim):
+            out.grad_c[:, k] += nb.sum(np.multiply(g, nb.xab[k], out=tmp), vol_b, vol_a)
     out.n_pairs += int(np.count_nonzero(inside))
     if sym:
         out.n_pairs += int(np.count_nonzero(np.logical_and(inside, nb.real, out=work.flag())))
