@@ -21,11 +21,15 @@ PySPH error is bracketed).  Every ratio is printed with its target and verdict.
   loop (``Solver.solve``, timed in the subprocess), its wall time the run time PySPH logs (its
   generated extension is compiled, and cached, by an untimed warm-up run first).
 
-``--profile`` prints the CPU-time profile (cProfile) of our largest run.
+``--profile`` prints the CPU-time profile (cProfile) of our largest run.  Our rows also give
+the minor page faults of the run (memory the process had to fault in, zeroed, from the
+system); ``--default-allocator`` leaves glibc's allocator at its start-up thresholds (the time
+loop's ``_keep_freed_memory`` is skipped), to measure what that call saves.
 
     python benchmarks/bench_sph.py            # N = 360, 720, 1440, 2880 (about 3 minutes)
     python benchmarks/bench_sph.py --quick    # N = 72, t = 0.05 (a few seconds)
     python benchmarks/bench_sph.py --sizes 720 2880 5760 --repeat 1 --profile
+    python benchmarks/bench_sph.py --no-peer --default-allocator
 """
 
 import os
@@ -38,6 +42,7 @@ import cProfile  # noqa: E402
 import importlib.util  # noqa: E402
 import io  # noqa: E402
 import pstats  # noqa: E402
+import resource  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
@@ -52,6 +57,7 @@ from common import (  # noqa: E402
 )
 
 from meshfree_lab.problems.shock_tube_sod import shock_tube  # noqa: E402
+from meshfree_lab.sph import time_loop  # noqa: E402
 from meshfree_lab.verify import check_sod  # noqa: E402
 
 EXAMPLE = "pysph.examples.gas_dynamics.sod_shocktube"
@@ -66,17 +72,24 @@ def l1_errors(x, rho, v, p, t):
     }
 
 
+def _minor_faults():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+
+
 def run_ours(n, t_end, repeat):
     best = None
     for _ in range(repeat):
+        before = _minor_faults()
         res = shock_tube(n_particles=n, t_end=t_end)
+        faults = _minor_faults() - before
         if best is None or res.history.cpu_seconds < best.history.cpu_seconds:
-            best = res
+            best, best_faults = res, faults
     l1 = l1_errors(best.x, best.rho, best.velocity, best.pressure, best.t)
     return dict(
         n=best.n_particles,
         steps=best.steps,
         cpu=best.history.cpu_seconds,
+        faults=best_faults,
         wall=best.wall_time,
         l1=l1["density"],
         errors=l1,
@@ -149,6 +162,11 @@ def main(argv=None):
     ap.add_argument("--t-end", type=float, default=0.2)
     ap.add_argument("--no-peer", action="store_true", help="run our side only")
     ap.add_argument("--profile", action="store_true", help="profile our largest run")
+    ap.add_argument(
+        "--default-allocator",
+        action="store_true",
+        help="skip the time loop's _keep_freed_memory (glibc's allocator at its defaults)",
+    )
     args = ap.parse_args(argv)
     sizes = [72] if args.quick else args.sizes
     t_end = 0.05 if args.quick else args.t_end
@@ -157,6 +175,9 @@ def main(argv=None):
     print_machine(
         "SPH Sod shock tube: meshfree_lab.sph vs PySPH sod_shocktube", peers=("pysph", "cython")
     )
+    if args.default_allocator:  # before any run: the thresholds the call raises stay raised
+        time_loop._keep_freed_memory = lambda: None
+        print("allocator: glibc's defaults (time_loop._keep_freed_memory skipped)\n")
     peer = not args.no_peer and pysph_available()
     if not peer:
         print(
@@ -175,7 +196,8 @@ def main(argv=None):
         e = d["errors"]
         us = d["cpu"] / (d["n"] * d["steps"]) * 1e6
         errors = [e["density"], e["velocity"], e["pressure"]]
-        return [code, d["n"], d["steps"], d["cpu"], d["wall"], us, *errors, *ratios]
+        faults = d.get("faults")
+        return [code, d["n"], d["steps"], d["cpu"], d["wall"], us, faults, *errors, *ratios]
 
     with tempfile.TemporaryDirectory(prefix="bench_sph_") as tmp:
         if peer:
@@ -205,6 +227,7 @@ def main(argv=None):
         ("CPU s", ".3f"),
         ("wall s", ".3f"),
         ("CPU µs/particle-step", ".3f"),
+        ("page faults", "d"),
         ("L1 density", ".3e"),
         ("L1 velocity", ".3e"),
         ("L1 pressure", ".3e"),
