@@ -5,7 +5,9 @@ and ``sph.physical_viscosity`` into one pass over a neighbour list with a skin; 
 1D list is built by sorting instead of a k-d tree.  Here each piece is held to the
 composition of the public, checked functions on a fresh k-d tree search: the rates
 for every option of the model, the pairs of the 1D search, and whole runs whose lists
-are reused against runs that search afresh at every step.
+are reused against runs that search afresh at every step.  The work arrays a cache lends
+to the pass are held to two properties: no rate is one of them (a later evaluation leaves
+earlier rates as they were), and a warm evaluation allocates no pair-sized array.
 """
 
 import numpy as np

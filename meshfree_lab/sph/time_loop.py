@@ -85,16 +85,21 @@ def _check_model_state(model, s, steps):
 
 
 def _keep_freed_memory():
-    """Let the C allocator keep the memory the evaluations free, instead of returning it.
+    """Let the C allocator keep the memory a run frees, instead of returning it.
 
-    Every evaluation frees a few dozen temporaries of the pair count's length.  glibc's
-    allocator hands the freed top of its heap back to the system once more than its trim
-    threshold (128 KiB at start-up) is free, and the next evaluation's temporaries are then
-    faulted in again page by page, zeroed by the kernel: about 30 % of the CPU time of the
-    2880-particle Sod run (5.5–5.9 s against 4.0–4.4 s, ``README.md``).  Freeing one block that came
-    from ``mmap`` raises glibc's mmap and trim thresholds to its size (its dynamic threshold
-    rule), after which the freed temporaries stay with the process.  With another allocator
-    this is one allocation and nothing else.
+    The fused pass writes its pair-sized arrays into work arrays the neighbour list keeps
+    (``_neighbour_list._Scratch``), but every rebuild of the list still allocates and frees
+    its candidate arrays (a few times the pair count), and every step a few dozen
+    particle-sized arrays.  glibc's allocator serves a block of 128 KiB or more (its mmap
+    threshold at start-up) from a fresh mapping and unmaps it when freed, and hands the freed
+    top of its heap back to the system once more than its trim threshold (also 128 KiB) is
+    free; the next use faults the pages in again, zeroed by the kernel.  On the
+    2880-particle Sod run in a fresh process that is about 3.5e5 minor page faults without
+    this call (1.5e6 before the work arrays) against a few hundred with it, about 0.6 s of
+    CPU time (``benchmarks/README.md``; ``bench_sph.py --default-allocator`` measures it).
+    Freeing one block that came from ``mmap`` raises glibc's mmap and trim thresholds to its
+    size (its dynamic threshold rule), after which the freed memory stays with the process.
+    With another allocator this is one allocation and nothing else.
     """
     block = np.empty(1 << 21)  # 16 MiB: above the mmap threshold, below its 32 MiB ceiling
     block[0] = 0.0
