@@ -88,9 +88,9 @@ def _keep_freed_memory():
     """Let the C allocator keep the memory a run frees, instead of returning it.
 
     The fused pass writes its pair-sized arrays into work arrays the neighbour list keeps
-    (``_neighbour_list._Scratch``), but every rebuild of the list still allocates and frees
-    its candidate arrays (a few times the pair count), and every step a few dozen
-    particle-sized arrays.  glibc's allocator serves a block of 128 KiB or more (its mmap
+    (``_neighbour_list._Scratch``), so an evaluation on a kept list faults no page in, but
+    every rebuild of the list still allocates and frees its candidate arrays (a few times
+    the pair count; about 370 pages per rebuild of the Sod run below).  glibc's allocator serves a block of 128 KiB or more (its mmap
     threshold at start-up) from a fresh mapping and unmaps it when freed, and hands the freed
     top of its heap back to the system once more than its trim threshold (also 128 KiB) is
     free; the next use faults the pages in again, zeroed by the kernel.  On the
