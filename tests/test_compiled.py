@@ -133,7 +133,9 @@ ALPHAS_2D = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
 
 
 @needs_numba
-@pytest.mark.parametrize("dim,order", [(1, 1), (1, 3), (2, 1), (2, 2), (2, 3), (3, 2)])
+@pytest.mark.parametrize(
+    "dim,order", [(1, 0), (1, 1), (1, 3), (2, 0), (2, 1), (2, 2), (2, 3), (3, 2)]
+)
 def test_mls_operators_agree_with_the_reference_to_round_off(dim, order):
     x = _cloud(500, dim, 20 + dim)
     rho = mls.knn_support(x, order)
@@ -279,7 +281,9 @@ def _same_operators(fused, ref, alphas, rtol=1e-13):
 
 
 @needs_numba
-@pytest.mark.parametrize("dim,order", [(1, 1), (1, 3), (2, 1), (2, 2), (2, 3), (3, 2)])
+@pytest.mark.parametrize(
+    "dim,order", [(1, 0), (1, 1), (1, 3), (2, 0), (2, 1), (2, 2), (2, 3), (3, 2)]
+)
 @pytest.mark.parametrize("radii", ["per node", "uniform"])
 def test_one_pass_build_equals_the_reference(dim, order, radii):
     x = _cloud(600, dim, 30 + dim)
@@ -355,3 +359,41 @@ def test_one_pass_build_on_lattice_rims(dim):
     for rho in np.array(radii) * spacing:
         fused, ref, alphas = _fused_and_reference(x, x, rho, 2)
         _same_operators(fused, ref, alphas)
+
+
+BOUNDS_CHECKED_CALLS = """
+import numpy as np
+from meshfree_lab import compiled, kernels, mls
+from meshfree_lab.neighbors import find_pairs
+compiled.set_enabled(True)
+rng = np.random.default_rng(0)
+for dim in (1, 2, 3):
+    x = rng.random((200, dim))
+    y = rng.random((50, dim)) * 1.2 - 0.1
+    find_pairs(x, x, 0.3)
+    find_pairs(y, x, 0.2 + 0.2 * rng.random(200))
+    find_pairs(y, x, None, eval_radius=0.2 + 0.2 * rng.random(50))
+    for order in range(0, 3 if dim < 3 else 2):
+        rho = mls.knn_support(x, order, x_eval=y)
+        alphas = list(mls.multi_indices(dim, order))
+        mls.shape_functions(y, x, rho, order, derivatives=alphas)
+        mls.shape_functions(x, x, mls.knn_support(x, order), order, derivatives=alphas)
+        mls.shape_functions(y, x, rho, order, kernels.WendlandC2(dim), alphas,
+                            node_weights=0.5 + rng.random(200), return_info=True)
+"""
+
+
+@needs_numba
+def test_compiled_loops_stay_in_bounds(tmp_path):
+    """The compiled loops index no array out of bounds (Numba does not check by default: a
+    stray write corrupts memory silently): every loop recompiled with bounds checks, on each
+    dimension, order, search mode and solve path."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(tmp_path))
+    done = subprocess.run(
+        [sys.executable, "-c", BOUNDS_CHECKED_CALLS], env=env, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr[-3000:]

@@ -161,7 +161,7 @@ def solve_point(dx, phi, s_i, exps, cols, fac, deg, work):
     # neighbours (unit-stride loops the compiler vectorises)
     for q in range(kk):
         root[q] = math.sqrt(phi[q])
-    for d in range(dim):
+    for d in range(dim if order > 0 else 0):  # m = 0: the basis is the constant alone
         for q in range(kk):
             powers[d, 1, q] = dx[d, q] / s_i
         for e in range(2, order + 1):
