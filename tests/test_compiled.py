@@ -373,13 +373,16 @@ for dim in (1, 2, 3):
     find_pairs(x, x, 0.3)
     find_pairs(y, x, 0.2 + 0.2 * rng.random(200))
     find_pairs(y, x, None, eval_radius=0.2 + 0.2 * rng.random(50))
-    for order in range(0, 3 if dim < 3 else 2):
+    # every basis size of each dimension (the loops' extents), the value alone: each number
+    # of derivatives compiles the loops anew, and the indexing depends on k, not on it
+    value = [(0,) * dim]
+    for order in {1: (0, 1, 2, 3), 2: (0, 1, 2), 3: (0, 1, 2)}[dim]:
         rho = mls.knn_support(x, order, x_eval=y)
-        alphas = list(mls.multi_indices(dim, order))
-        mls.shape_functions(y, x, rho, order, derivatives=alphas)
-        mls.shape_functions(x, x, mls.knn_support(x, order), order, derivatives=alphas)
-        mls.shape_functions(y, x, rho, order, kernels.WendlandC2(dim), alphas,
+        mls.shape_functions(y, x, rho, order, derivatives=value)
+        mls.shape_functions(x, x, mls.knn_support(x, order), order, derivatives=value)
+        mls.shape_functions(y, x, rho, order, kernels.WendlandC2(dim), value,
                             node_weights=0.5 + rng.random(200), return_info=True)
+mls.shape_functions(x[:, :2], x[:, :2], mls.knn_support(x[:, :2], 2), 2)  # all six α
 """
 
 
