@@ -355,11 +355,22 @@ def _inputs(x_eval, nodes, rho, order, window, node_weights=None):
 
 
 def _prepare(
-    x_eval, nodes, rho, order, window, *, check_counts=True, node_weights=None, fill_basis=True
+    x_eval,
+    nodes,
+    rho,
+    order,
+    window,
+    *,
+    check_counts=True,
+    node_weights=None,
+    fill_basis=True,
+    checked=None,
 ):
-    x_eval, nodes, dim, order, window, rho, weights = _inputs(
-        x_eval, nodes, rho, order, window, node_weights
-    )
+    """The shared context of the MLS functions; ``checked`` is ``_inputs``'s result when the
+    caller has already checked the arguments (the others are then not read)."""
+    if checked is None:
+        checked = _inputs(x_eval, nodes, rho, order, window, node_weights)
+    x_eval, nodes, dim, order, window, rho, weights = checked
     pairs = find_pairs(x_eval, nodes, window.support * rho)
     exps = basis_exponents(dim, order)
     k = len(exps)
@@ -622,9 +633,7 @@ def _fast_blocked(ctx, alphas):
     """
     k = len(ctx.exps)
     counts, n = ctx.counts, ctx.pairs.n_eval
-    cols = [_basis_index(ctx.exps, a) for a in alphas]
-    fac = np.array([_alpha_factorial(a) for a in alphas])
-    deg = np.array([sum(a) for a in alphas])
+    cols, fac, deg = _alpha_arrays(ctx.exps, alphas)
     # points grouped by their neighbour count rounded up to a multiple of PAD_PAIRS: the
     # missing slots are zero-weight pairs at ξ = 0, which add exact zeros to every sum
     padded = -(-counts // PAD_PAIRS) * PAD_PAIRS
@@ -682,9 +691,7 @@ def _fast_compiled(ctx, alphas):
         np.ascontiguousarray(ctx.phi, dtype=float),
         np.ascontiguousarray(ctx.scale, dtype=float),
         np.ascontiguousarray(ctx.exps, dtype=np.int64),
-        np.array([_basis_index(ctx.exps, a) for a in alphas], dtype=np.int64),
-        np.array([_alpha_factorial(a) for a in alphas], dtype=float),
-        np.array([sum(a) for a in alphas], dtype=np.int64),
+        *_alpha_arrays(ctx.exps, alphas),
     )
 
 
@@ -830,8 +837,7 @@ def knn_support(nodes, order=2, *, x_eval=None, neighbours=None, factor=1.5, win
     if x_eval is not None:
         x_eval = as_points(x_eval, "x_eval", dim=dim)
     reach = None
-    n_query = len(nodes) + (0 if x_eval is None else len(x_eval))
-    if compiled.use_for(points=n_query):
+    if compiled.use_for(points=len(nodes) + (0 if x_eval is None else len(x_eval))):
         from meshfree_lab.compiled._knn import knn_reach
 
         reach = knn_reach(nodes, x_eval, neighbours)
@@ -854,28 +860,25 @@ def _knn_reach(nodes, x_eval, k):
     """
     tree = cKDTree(nodes)
     n = len(nodes)
-    reach = None
-    for points in (nodes, x_eval):
-        if points is None:
-            continue
-        dist, idx = _knn_query(tree, points, min(k + 1, n))
-        limit = dist[:, k - 1] * (1.0 + KNN_TIE)
-        if reach is None:
-            reach = dist[:, k - 1].copy()  # the nodes' own k-th distances
-            if x_eval is not None:
-                continue
-        inside = dist <= limit[:, None]
-        tied = np.flatnonzero(inside[:, k]) if k < n else np.zeros(0, dtype=np.intp)
-        inside[tied] = False
-        np.maximum.at(reach, idx[inside], dist[inside])
-        if tied.size:
-            # a slightly wider ball, then the rule's own distance test
-            balls = tree.query_ball_point(points[tied], limit[tied] * (1.0 + 1e-9))
-            near = np.concatenate([np.asarray(b, dtype=np.intp) for b in balls])
-            owner = np.repeat(tied, [len(b) for b in balls])
-            r = np.sqrt(np.sum((nodes[near] - points[owner]) ** 2, axis=1))
-            keep = r <= limit[owner]
-            np.maximum.at(reach, near[keep], r[keep])
+    dist, idx = _knn_query(tree, nodes, min(k + 1, n))
+    reach = dist[:, k - 1].copy()  # the nodes' own k-th distances
+    points = nodes
+    if x_eval is not None:
+        points = x_eval
+        dist, idx = _knn_query(tree, x_eval, min(k + 1, n))
+    limit = dist[:, k - 1] * (1.0 + KNN_TIE)
+    inside = dist <= limit[:, None]
+    tied = np.flatnonzero(inside[:, k]) if k < n else np.zeros(0, dtype=np.intp)
+    inside[tied] = False
+    np.maximum.at(reach, idx[inside], dist[inside])
+    if tied.size:
+        # a slightly wider ball, then the rule's own distance test
+        balls = tree.query_ball_point(points[tied], limit[tied] * (1.0 + 1e-9))
+        near = np.concatenate([np.asarray(b, dtype=np.intp) for b in balls])
+        owner = np.repeat(tied, [len(b) for b in balls])
+        r = np.sqrt(np.sum((nodes[near] - points[owner]) ** 2, axis=1))
+        keep = r <= limit[owner]
+        np.maximum.at(reach, near[keep], r[keep])
     return reach
 
 
@@ -954,6 +957,14 @@ def _alpha_factorial(alpha):
     return float(np.prod([math.factorial(v) for v in alpha]))
 
 
+def _alpha_arrays(exps, alphas):
+    """(column of e_α in P_m, α!, |α|) of every requested α, as int64/float/int64 arrays."""
+    cols = np.array([_basis_index(exps, a) for a in alphas], dtype=np.int64)
+    fac = np.array([_alpha_factorial(a) for a in alphas], dtype=float)
+    deg = np.array([sum(a) for a in alphas], dtype=np.int64)
+    return cols, fac, deg
+
+
 # ---------------------------------------------------------------------------------------------
 # public API
 # ---------------------------------------------------------------------------------------------
@@ -1024,16 +1035,19 @@ def shape_functions(
         for ``"exact"``.
     """
     method = _check_method(method)
-    if method == "fast" and not return_info:
-        inputs = _inputs(x_eval, nodes, rho, order, window, node_weights)
-        if compiled.use_for(points=len(inputs[0]) + len(inputs[1])):
-            alphas = _check_derivatives(derivatives, inputs[2], inputs[3], method)
-            out = _compiled_build(inputs, alphas, cond_max)
-            if out is not None:
-                return out
-            # declined, too few neighbours or an ill-conditioned point: the path below
-            # computes the same numbers, or names the point and refuses it
-    ctx = _prepare(x_eval, nodes, rho, order, window, node_weights=node_weights, fill_basis=False)
+    inputs = _inputs(x_eval, nodes, rho, order, window, node_weights)
+    if (
+        method == "fast"
+        and not return_info
+        and compiled.use_for(points=len(inputs[0]) + len(inputs[1]))
+    ):
+        alphas = _check_derivatives(derivatives, inputs[2], inputs[3], method)
+        out = _compiled_build(inputs, alphas, cond_max)
+        if out is not None:
+            return out
+        # declined, too few neighbours or an ill-conditioned point: the path below computes
+        # the same numbers, or names the point and refuses it
+    ctx = _prepare(None, None, None, None, None, fill_basis=False, checked=inputs)
     alphas = _check_derivatives(derivatives, ctx.dim, ctx.order, method)
     pairs = ctx.pairs
     if method == "fast" and len(pairs):
@@ -1083,9 +1097,7 @@ def _compiled_build(inputs, alphas, cond_max):
         spec,
         weights,
         exps,
-        np.array([_basis_index(exps, a) for a in alphas], dtype=np.int64),
-        np.array([_alpha_factorial(a) for a in alphas], dtype=float),
-        np.array([sum(a) for a in alphas], dtype=np.int64),
+        *_alpha_arrays(exps, alphas),
     )
     if built is None:
         return None

@@ -92,11 +92,9 @@ class Pairs:
     def __init__(self, i, j, dx, r, n_eval, n_nodes, *, indptr=None):
         if i is None and indptr is None:
             raise ValueError("give the point index i of every pair, or the row offsets indptr")
-        for name, value in (("j", j), ("dx", dx), ("r", r), ("n_eval", n_eval)):
-            object.__setattr__(self, name, value)
-        object.__setattr__(self, "n_nodes", n_nodes)
-        object.__setattr__(self, "_i", i)
-        object.__setattr__(self, "_indptr", indptr)
+        fields = {"j": j, "dx": dx, "r": r, "n_eval": n_eval, "n_nodes": n_nodes}
+        for name, value in {**fields, "_i": i, "_indptr": indptr}.items():
+            object.__setattr__(self, name, value)  # frozen: set once, here
 
     @property
     def i(self):

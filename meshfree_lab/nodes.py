@@ -728,7 +728,6 @@ def _graded_columns(x_cols, lower, upper, center, col_dx, side):
     labels[bottom], labels[top] = side["bottom"], side["top"]
     normals = np.zeros((len(col), 2))
     normals[col == 0, 0], normals[col == n_cols - 1, 0] = -1.0, 1.0
-    for mask, ny in ((bottom, -1.0), (top, 1.0)):
-        nx = np.where(col[mask] == 0, -1.0, np.where(col[mask] == n_cols - 1, 1.0, 0.0))
-        normals[mask] = np.stack([nx, np.full(len(nx), ny)], axis=1) / np.hypot(nx, ny)[:, None]
+    for mask, ny in ((bottom, -1.0), (top, 1.0)):  # one node per column: a short loop
+        normals[mask] = [_corner_normal(c, n_cols, ny) for c in col[mask]]
     return np.stack([x_cols[col], y], axis=1), labels, normals, col_dx[col]
