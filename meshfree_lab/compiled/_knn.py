@@ -15,7 +15,7 @@ import math
 import numba as nb
 import numpy as np
 
-from meshfree_lab.compiled._search import _cell_ids, _counting_sort
+from meshfree_lab.compiled._search import sorted_by_cell
 
 #: a node counts as tied with the k-th nearest within this relative distance
 TIE = 1e-12
@@ -109,12 +109,7 @@ class _Grid:
             self.cell = 1.0
         self.shape = np.ones(3, dtype=np.int64)
         self.shape[:dim] = np.floor(extent / self.cell).astype(np.int64) + 1
-        ncell = int(np.prod(self.shape))
-        self.order, self.start = _counting_sort(
-            _cell_ids(nodes, self.cell, self.lo, self.shape), ncell
-        )
-        self.xs = np.zeros((n, 3))
-        self.xs[:, :dim] = nodes[self.order]
+        self.order, self.start, self.xs = sorted_by_cell(nodes, self.cell, self.lo, self.shape)
         self.crowded = int(np.diff(self.start).max()) > MAX_PER_CELL
 
     def queries(self, points):
@@ -123,11 +118,7 @@ class _Grid:
         reach = MAX_OUTSIDE_CELLS * self.cell
         if np.any(points < self.lo[: self.dim] - reach) or np.any(points > self.hi + reach):
             return None
-        q_order, _ = _counting_sort(
-            _cell_ids(points, self.cell, self.lo, self.shape), int(np.prod(self.shape))
-        )
-        xq = np.zeros((len(points), 3))
-        xq[:, : self.dim] = points[q_order]
+        q_order, _, xq = sorted_by_cell(points, self.cell, self.lo, self.shape)
         return xq, q_order
 
 

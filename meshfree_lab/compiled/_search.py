@@ -52,6 +52,16 @@ def _counting_sort(cid, ncell):
     return order, start
 
 
+def sorted_by_cell(points, cell, lo, shape):
+    """(order, start, padded): points sorted cell by cell (the points of cell c are
+    order[start[c]:start[c + 1]]) and, in that order, padded with zeros to three coordinates
+    (the compiled loops then have a fixed length), shape (N, 3)."""
+    order, start = _counting_sort(_cell_ids(points, cell, lo, shape), int(np.prod(shape)))
+    padded = np.zeros((len(points), 3))
+    padded[:, : points.shape[1]] = points[order]
+    return order, start, padded
+
+
 @nb.njit(cache=True, inline="always")
 def _gap(xa, box, cell):
     return max(box - xa, xa - box - cell, 0.0)
@@ -203,14 +213,8 @@ def scatter_grid(x_eval, x_nodes, rad, gather):
             return None
     shape = np.ones(3, dtype=np.int64)
     shape[:dim] = np.floor(extent / cell).astype(np.int64) + 1
-    ncell = int(np.prod(shape))
-    order, start = _counting_sort(_cell_ids(x_nodes, cell, lo, shape), ncell)
-    # padded to three coordinates (zeros): the loops then have a fixed length
-    xs = np.zeros((n_nodes, 3))
-    xs[:, :dim] = x_nodes[order]
-    q_order, _ = _counting_sort(_cell_ids(x_eval, cell, lo, shape), ncell)
-    xq = np.zeros((n_eval, 3))
-    xq[:, :dim] = x_eval[q_order]  # in visiting order: read in sequence
+    order, start, xs = sorted_by_cell(x_nodes, cell, lo, shape)
+    q_order, _, xq = sorted_by_cell(x_eval, cell, lo, shape)  # read in visiting order
     if gather:
         rad_s, cellmax, rad_q, reach = np.zeros(0), np.zeros(0), np.ascontiguousarray(rad), 0.0
     else:
