@@ -21,48 +21,51 @@ import numpy as np
 _FLAGS = {"reassoc", "contract"}  # no 'nnan'/'ninf': a failed pivot must stay inf
 
 
+# The (k, k) work matrices live in one array ``square`` and are addressed by these slots
+# rather than by views: a view is a new array whose reference count is raised and dropped on
+# every call, which cost about a tenth of the solve.
+_M, _G, _R, _T1, _T2, _T = 0, 1, 2, 3, 4, 5
+
+
 @nb.njit(cache=True, fastmath=_FLAGS, inline="always")
-def _gram_upper(rows, kk, out, k):
-    """Upper triangle of rows[:, :kk] rows[:, :kk]ᵀ into out (k × k)."""
+def _gram_upper(rows, kk, square, slot, k):
+    """Upper triangle of rows[:, :kk] rows[:, :kk]ᵀ into square[slot] (k × k)."""
     for a in range(k):
         for b in range(a, k):
             acc = 0.0
             for q in range(kk):
                 acc += rows[a, q] * rows[b, q]
-            out[a, b] = acc
+            square[slot, a, b] = acc
 
 
-@nb.njit(cache=True, fastmath=_FLAGS)
-def _cholesky_inverse(m, r, t, k):
-    """R upper with RᵀR = m (upper triangle read) and T = R⁻¹; False if a pivot failed."""
+@nb.njit(cache=True, fastmath=_FLAGS, inline="always")
+def _cholesky_inverse(square, m, r, t, k, pivot):
+    """The upper triangles of R with RᵀR = square[m] (upper triangle read) into square[r] and
+    of T = R⁻¹ into square[t], 1/R_jj into ``pivot``; False if a pivot failed.  The lower
+    triangles are neither written nor read."""
     ok = True
     for j in range(k):
-        for b in range(j):
-            r[j, b] = 0.0
-        acc = m[j, j]
+        acc = square[m, j, j]
         for p in range(j):
-            acc -= r[p, j] * r[p, j]
+            acc -= square[r, p, j] * square[r, p, j]
         if not acc > 0.0:
             ok = False
             acc = 1.0
-        r[j, j] = math.sqrt(acc)
-        inv_d = 1.0 / r[j, j]
+        root = math.sqrt(acc)
+        square[r, j, j] = root
+        pivot[j] = 1.0 / root
         for b in range(j + 1, k):
-            acc = m[j, b]
+            acc = square[m, j, b]
             for p in range(j):
-                acc -= r[p, j] * r[p, b]
-            r[j, b] = acc * inv_d
-    for a in range(k):
-        for b in range(k):
-            t[a, b] = 0.0
+                acc -= square[r, p, j] * square[r, p, b]
+            square[r, j, b] = acc * pivot[j]
     for i in range(k - 1, -1, -1):
-        inv_d = 1.0 / r[i, i]
-        t[i, i] = inv_d
+        square[t, i, i] = pivot[i]
         for q in range(i + 1, k):
             acc = 0.0
             for p in range(i + 1, q + 1):
-                acc += r[i, p] * t[p, q]
-            t[i, q] = -acc * inv_d
+                acc += square[r, i, p] * square[t, p, q]
+            square[t, i, q] = -acc * pivot[i]
     return ok
 
 
@@ -122,7 +125,8 @@ def _fast_derivatives(indptr, dx, phi, scale, exps, cols, fac, deg, vals, cond):
 def new_work(exps, n_alpha, width):
     """The per-point work arrays of ``solve_point`` for rows of up to ``width`` neighbours:
     (a_rows, b_rows (k, width), root (width,), psi (n_alpha, width), powers (dim, m + 1,
-    width), the six (k, k) matrices m, g, r, t1, t2, t, image (k, n_alpha))."""
+    width), the six (k, k) matrices M, G, R, T₁, T₂, T in ``square`` (6, k, k), image
+    (k, n_alpha), pivot (k,))."""
     k, dim = exps.shape
     order = 0
     for c in range(k):
@@ -139,6 +143,7 @@ def new_work(exps, n_alpha, width):
         np.empty((dim, order + 1, width)),
         square,
         np.empty((k, n_alpha)),
+        np.empty(k),
     )
 
 
@@ -149,21 +154,22 @@ def solve_point(dx, phi, s_i, exps, cols, fac, deg, work):
 
     dx (dim, kk) are the neighbours' displacements, phi (kk,) their window values, s_i the
     point's reference scale, ``work`` the arrays of ``new_work``; the other arguments as in
-    ``_fast_derivatives``.
+    ``_fast_derivatives``.  Every sum starts from its first term rather than from a zeroed
+    array (zeroing loops become library calls, a few per point).
     """
     kk = phi.size
     k, dim = exps.shape
     n_alpha = cols.size
-    a_rows, b_rows, root, psi, powers, square, image = work
+    a_rows, b_rows, root, psi, powers, square, image, pivot = work
     order = powers.shape[1] - 1
-    m, g, r, t1, t2, t = square[0], square[1], square[2], square[3], square[4], square[5]
+    inv_s = 1.0 / s_i
     # the rows a_I = √Φ_I P_m(ξ_I), ξ_I = dx_I / s, one monomial at a time over the
     # neighbours (unit-stride loops the compiler vectorises)
     for q in range(kk):
         root[q] = math.sqrt(phi[q])
     for d in range(dim if order > 0 else 0):  # m = 0: the basis is the constant alone
         for q in range(kk):
-            powers[d, 1, q] = dx[d, q] / s_i
+            powers[d, 1, q] = dx[d, q] * inv_s
         for e in range(2, order + 1):
             for q in range(kk):
                 powers[d, e, q] = powers[d, e - 1, q] * powers[d, 1, q]
@@ -176,45 +182,47 @@ def solve_point(dx, phi, s_i, exps, cols, fac, deg, work):
                 for q in range(kk):
                     a_rows[c, q] *= powers[d, e, q]
     # pass 1: M = AᵀA, T₁ = R₁⁻¹
-    _gram_upper(a_rows, kk, m, k)
-    ok = _cholesky_inverse(m, r, t1, k)
+    _gram_upper(a_rows, kk, square, _M, k)
+    ok = _cholesky_inverse(square, _M, _R, _T1, k, pivot)
     # pass 2: B = A T₁ (rows b_I), G = BᵀB, T₂ = R₂⁻¹
     for c in range(k):
+        coef = square[_T1, 0, c]
         for q in range(kk):
-            b_rows[c, q] = 0.0
-        for a in range(c + 1):
-            coef = t1[a, c]
+            b_rows[c, q] = a_rows[0, q] * coef
+        for a in range(1, c + 1):
+            coef = square[_T1, a, c]
             for q in range(kk):
                 b_rows[c, q] += a_rows[a, q] * coef
-    _gram_upper(b_rows, kk, g, k)
-    ok = _cholesky_inverse(g, r, t2, k) and ok
-    # T = T₁T₂ = R⁻¹ (both upper triangular)
-    for a in range(k):
-        for b in range(k):
-            acc = 0.0
-            for c in range(a, b + 1):
-                acc += t1[a, c] * t2[c, b]
-            t[a, b] = acc
+    _gram_upper(b_rows, kk, square, _G, k)
+    ok = _cholesky_inverse(square, _G, _R, _T2, k, pivot) and ok
+    # T = T₁T₂ = R⁻¹ (upper triangular) and κ_F² = k Σ_a M_aa ‖row a of T‖²
     total = 0.0
     for a in range(k):
         row = 0.0
-        for b in range(k):
-            row += t[a, b] * t[a, b]
-        total += m[a, a] * row
+        for b in range(a, k):
+            acc = 0.0
+            for c in range(a, b + 1):
+                acc += square[_T1, a, c] * square[_T2, c, b]
+            square[_T, a, b] = acc
+            row += acc * acc
+        total += square[_M, a, a] * row
     c_i = math.sqrt(k * total)
     # image_α = T₂ (row cols[α] of T)ᵀ (α!/s^|α|): G⁻¹T₁ᵀ e_α, scaled
     for al in range(n_alpha):
         col = cols[al]
-        f = fac[al] / s_i ** deg[al]
+        f = fac[al]
+        for _ in range(deg[al]):
+            f *= inv_s
         for a in range(k):
             acc = 0.0
-            for b in range(a, k):
-                acc += t2[a, b] * t[col, b]
+            for b in range(max(a, col), k):  # T is upper triangular: T[col, b] = 0 for b < col
+                acc += square[_T2, a, b] * square[_T, col, b]
             image[a, al] = acc * f
     for al in range(n_alpha):
+        coef = image[0, al]
         for q in range(kk):
-            psi[al, q] = 0.0
-        for a in range(k):
+            psi[al, q] = b_rows[0, q] * coef
+        for a in range(1, k):
             coef = image[a, al]
             for q in range(kk):
                 psi[al, q] += b_rows[a, q] * coef
