@@ -25,6 +25,10 @@ PER_CELL = 2.0
 MAX_PER_CELL = 64
 #: and when a query lies farther than this many cells outside the nodes' box
 MAX_OUTSIDE_CELLS = 16.0
+# the scan compares squared distances (one square root per kept node, not per candidate):
+# the tie tolerance and the rounding margin of the ring test, squared
+_TIE_SQUARED = (1.0 + TIE) ** 2
+_MARGIN_SQUARED = (1.0 - 1e-9) ** 2
 
 
 @nb.njit(cache=True)
@@ -32,7 +36,9 @@ def _scan(xq, xs, k, cell, lo, shape, start, kth, reach, update, cand_s, cand_d)
     """k-th distance of every query into ``kth``; with ``update``, raise ``reach`` (see module).
 
     Queries and nodes come sorted by cell, and ``kth`` and ``reach`` are in that order too:
-    every array is then read and written nearly in sequence.
+    every array is then read and written nearly in sequence.  ``best`` and ``cand_d`` hold
+    squared distances; the distances written are their square roots, the numbers
+    ``math.sqrt`` of the same sum gives.
     """
     best = np.empty(k)
     own = np.empty(3, np.int64)
@@ -57,7 +63,7 @@ def _scan(xq, xs, k, cell, lo, shape, start, kth, reach, update, cand_s, cand_d)
                             t0 = xs[s, 0] - xq[a, 0]
                             t1 = xs[s, 1] - xq[a, 1]
                             t2 = xs[s, 2] - xq[a, 2]
-                            r = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+                            r = t0 * t0 + t1 * t1 + t2 * t2  # squared
                             cand_s[n_cand] = s
                             cand_d[n_cand] = r
                             n_cand += 1
@@ -79,17 +85,18 @@ def _scan(xq, xs, k, cell, lo, shape, start, kth, reach, update, cand_s, cand_d)
             if covered == np.inf:
                 break  # the whole grid is scanned
             # the margin covers the rounding of the cell index of a node on a cell boundary
-            if n_best == k and best[k - 1] * (1.0 + TIE) < covered * (1.0 - 1e-9):
+            if n_best == k and best[k - 1] * _TIE_SQUARED < covered * covered * _MARGIN_SQUARED:
                 break
             ring += 1
-        kth[a] = best[k - 1]
+        kth[a] = math.sqrt(best[k - 1])
         if update:
-            limit = best[k - 1] * (1.0 + TIE)
+            limit = best[k - 1] * _TIE_SQUARED
             for c in range(n_cand):
                 if cand_d[c] <= limit:
                     s = cand_s[c]
-                    if cand_d[c] > reach[s]:
-                        reach[s] = cand_d[c]
+                    r = math.sqrt(cand_d[c])
+                    if r > reach[s]:
+                        reach[s] = r
 
 
 class _Grid:
