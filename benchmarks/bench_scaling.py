@@ -9,6 +9,18 @@ least).  The fitted exponent p of CPU time ≈ C Nᵖ (least squares in log–lo
 for each stage, over all sizes and over N ≥ 10⁴ (where fixed Python overheads no longer
 matter).
 
+First call and later calls.  The first call of a stage in a process writes memory the
+process has never used: the kernel maps and zeroes every page of it (minor page faults,
+counted as system time), and on a virtual machine the host may have to back the page as
+well.  On the machines this was written on that costs more than the stage's arithmetic at
+10⁶ nodes (``print_machine`` measures the rate of a first touch).  Later calls fault in
+fewer pages, and faster: the allocator keeps some of the memory, and the kernel hands out
+pages that are already backed.  Every size therefore runs max(2, ``--repeat``) times (the solve
+at N ≥ 2.5·10⁵ twice): the least CPU time, and the exponent the targets are judged on, is
+that of a later call at every size, and the first call's CPU time, its system part and its
+page faults are printed beside it with their own exponent.  (Mixing the two, a first call
+at the large sizes and a later one at the small, bends the fitted exponent upwards.)
+
 Targets (printed with their verdicts): MLS assembly ≤ 0.3 s CPU at N = 10⁵ and exponent
 ≤ 1.05 over 10⁴ … 10⁶; neighbour search at 10⁶ within 1.5× of the CPU time of
 ``cKDTree.sparse_distance_matrix`` (same radius, same pairs), timed in the same subprocess.
@@ -74,9 +86,19 @@ def worker(stage, n, repeat):
     compiled.set_enabled(not stage.endswith(NUMPY) and compiled.available())
     stage = stage.removesuffix(NUMPY)
     if compiled.enabled():  # compile the loops (or load them from the cache) untimed
+        # Numba compiles one version per number of derivatives: the timed calls' own
         small = bench_mls.points(300, seed=1)
         find_pairs(small, small, 0.1)
-        bench_mls.shape_functions(small, small, bench_mls.radii(small), 2)
+        bench_mls.shape_functions(
+            small, small, bench_mls.radii(small), 2, derivatives=bench_mls.ALPHAS, method="fast"
+        )
+        if stage == "solve":
+            from meshfree_lab.collocation import solve_poisson
+            from meshfree_lab.nodes import box
+
+            solve_poisson(
+                box((0.0, 0.0), (1.0, 1.0), 0.1), lambda p: 0 * p[:, 0], dirichlet=0.0, order=2
+            )
     if stage in ("search", "assembly"):
         x = bench_mls.points(n)
         if stage == "search":
@@ -117,14 +139,19 @@ def worker(stage, n, repeat):
     times, cpu, res = [], [], None
     for k in range(repeat):
         res = None  # free the previous result before the next repeat
+        before = resource.getrusage(resource.RUSAGE_SELF)
         t0, c0 = time.perf_counter(), time.process_time()
         res = fn()
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
         if k == 0:
+            after = resource.getrusage(resource.RUSAGE_SELF)
             out["peak_mb"] = _maxrss_mb() - base
+            out["first_cpu"] = cpu[0]
+            out["first_sys"] = after.ru_stime - before.ru_stime
+            out["first_faults"] = after.ru_minflt - before.ru_minflt
     out["times"] = times
-    out["cpu"] = min(cpu)
+    out["cpu"] = min(cpu[1:]) if repeat > 1 else cpu[0]  # a later call where there is one
     if stage == "search":
         out["pairs"] = len(res)
     elif stage == "assembly":
@@ -209,9 +236,13 @@ def main(argv=None):
     for stage, sizes in plan.items():
         done = []
         for n in sizes:
-            r = run_one(stage, n, 1 if (n >= 250_000 and not args.quick) else repeat, args.timeout)
+            # at least two calls at every size (the least CPU time is a later call's); the LU of
+            # the largest solves runs twice, not three times (a minute each)
+            large_solve = stage == "solve" and n >= 250_000
+            runs = repeat if args.quick else (2 if large_solve else max(2, repeat))
+            r = run_one(stage, n, runs, args.timeout)
             if "failed" in r:
-                rows.append([stage, r["n"], None, None, None, None, None, None, None, r["failed"]])
+                rows.append([stage, r["n"], *[None] * 10, r["failed"]])
                 print(f"  {stage} N = {n}: {r['failed']}; larger sizes skipped", flush=True)
                 break
             t = np.array(r["times"])
@@ -235,6 +266,9 @@ def main(argv=None):
                     float(np.median(t)),
                     r["cpu"],
                     r["cpu"] / r["n"] * 1e6,
+                    r["first_cpu"],
+                    r["first_sys"],
+                    r["first_faults"],
                     r["peak_mb"],
                     r["peak_mb"] * 1e6 / r["n"] / 1024,
                     extra,
@@ -247,10 +281,16 @@ def main(argv=None):
         if len(done) >= 2:
             n = [d["n"] for d in done]
             tm = [d["cpu"] for d in done]
+            first = [d["first_cpu"] for d in done]
             mem = [max(d["peak_mb"], 1e-3) for d in done]
             big = [i for i, v in enumerate(n) if v >= 10_000]
             fit_big = (
                 fit_exponent([n[i] for i in big], [tm[i] for i in big]) if len(big) >= 2 else None
+            )
+            first_big = (
+                fit_exponent([n[i] for i in big], [first[i] for i in big])
+                if len(big) >= 2
+                else None
             )
             fits.append(
                 [
@@ -258,6 +298,7 @@ def main(argv=None):
                     f"{n[0]:.0e}–{n[-1]:.0e}",
                     fit_exponent(n, tm),
                     fit_big,
+                    first_big,
                     fit_exponent(n, mem),
                 ]
             )
@@ -269,12 +310,20 @@ def main(argv=None):
                         fit_exponent(n, [d["assembly"] for d in done]),
                         None,
                         None,
+                        None,
                     ]
                 )
                 fits.append(
-                    ["  solve: LU part", "", fit_exponent(n, [d["lu"] for d in done]), None, None]
+                    [
+                        "  solve: LU part",
+                        "",
+                        fit_exponent(n, [d["lu"] for d in done]),
+                        None,
+                        None,
+                        None,
+                    ]
                 )
-            verdicts.extend(_verdicts(stage, done, fit_big))
+            verdicts.extend(_verdicts(stage, done, fit_big, first_big))
     print()
     cols = [
         ("stage", ""),
@@ -284,6 +333,9 @@ def main(argv=None):
         ("median s", ".3f"),
         ("CPU s", ".3f"),
         ("CPU µs per node", ".2f"),
+        ("first call CPU s", ".3f"),
+        ("its system s", ".3f"),
+        ("its page faults", "d"),
         ("peak +MB", ".1f"),
         ("kB per node", ".2f"),
         ("notes", ""),
@@ -291,8 +343,10 @@ def main(argv=None):
     print_table(
         cols,
         rows,
-        title=f"wall time (min/median of {repeat}; one run at N >= 2.5e5), least CPU time "
-        "and peak RSS growth",
+        title=f"wall time (min/median of {max(2, repeat)} runs; 2 of the solve at N >= 2.5e5), "
+        "least CPU time of "
+        "the later calls, the first call (its system time and minor page faults) and peak RSS "
+        "growth",
     )
     print_table(
         [
@@ -300,6 +354,7 @@ def main(argv=None):
             ("N range", ""),
             ("time exponent", ".2f"),
             ("exp. N>=1e4", ".2f"),
+            ("first call, N>=1e4", ".2f"),
             ("memory exponent", ".2f"),
         ],
         fits,
@@ -310,8 +365,9 @@ def main(argv=None):
     return 0
 
 
-def _verdicts(stage, done, exponent):
-    """The targets of the stage that the measured sizes decide, one line each."""
+def _verdicts(stage, done, exponent, first_exponent=None):
+    """The targets of the stage that the measured sizes decide, one line each (judged on the
+    later calls; the first call's figures beside them)."""
     by_n = {d["n"]: d for d in done}
     out = []
     path = "NumPy path, for comparison: " if stage.endswith(NUMPY) else ""
@@ -325,8 +381,14 @@ def _verdicts(stage, done, exponent):
             )
         if exponent is not None and max(by_n) >= 1_000_000:
             out.append(
-                f"{path}MLS assembly exponent over 1e4 … 1e6: {exponent:.3f}, target ≤ 1.05 -> "
-                f"{'MET' if exponent <= 1.05 else 'NOT met'}"
+                f"{path}MLS assembly exponent over 1e4 … 1e6 (later calls): {exponent:.3f}, "
+                f"target ≤ 1.05 -> {'MET' if exponent <= 1.05 else 'NOT met'}"
+            )
+            big = by_n[max(by_n)]
+            out.append(
+                f"{path}  first call: exponent {first_exponent:.3f}; at N = {max(by_n):.0e} "
+                f"{big['first_cpu']:.2f} s CPU of which {big['first_sys']:.2f} s system time "
+                f"({big['first_faults']} minor page faults), against {big['cpu']:.2f} s later"
             )
     if stage == "search" and 1_000_000 in by_n:
         d = by_n[1_000_000]

@@ -23,10 +23,15 @@ settings.load_profile("book")
 # time in a subprocess, it reads the outcomes this session recorded. The session names the file
 # in MESHFREE_LAB_OUTCOMES (inherited by the chapters' kernels); one JSON object per line.
 OUTCOMES_VARIABLE = "MESHFREE_LAB_OUTCOMES"
+# Under pytest-xdist each report reaches this hook twice, in the worker that ran the test and
+# in the controller; only the controller writes, so that every outcome is recorded once.
+_IN_WORKER = False
 
 
 def pytest_configure(config):
+    global _IN_WORKER
     if hasattr(config, "workerinput"):  # an xdist worker: the controller chose the file
+        _IN_WORKER = True
         return
     import tempfile
 
@@ -46,7 +51,7 @@ def pytest_unconfigure(config):
 
 def pytest_runtest_logreport(report):
     path = os.environ.get(OUTCOMES_VARIABLE)
-    if not path or not (report.when == "call" or report.outcome != "passed"):
+    if _IN_WORKER or not path or not (report.when == "call" or report.outcome != "passed"):
         return
     line = json.dumps({"nodeid": report.nodeid, "when": report.when, "outcome": report.outcome})
     with open(path, "a", encoding="utf-8") as f:  # appends are atomic for lines this short
