@@ -13,9 +13,9 @@ First call and later calls.  The first call of a stage in a process writes memor
 process has never used: the kernel maps and zeroes every page of it (minor page faults,
 counted as system time), and on a virtual machine the host may have to back the page as
 well.  On the machines this was written on that costs more than the stage's arithmetic at
-10⁶ nodes (``print_machine`` measures the rate of a first touch).  Later calls fault in
-fewer pages, and faster: the allocator keeps some of the memory, and the kernel hands out
-pages that are already backed.  Every size therefore runs max(2, ``--repeat``) times (the solve
+10⁶ nodes (``print_machine`` measures the rate of a first touch).  Later calls in the same
+process fault in fewer pages and spend far less system time (measured: at 10⁶ nodes about
+a fifth of the faults and a fiftieth of the system time).  Every size therefore runs max(2, ``--repeat``) times (the solve
 at N ≥ 2.5·10⁵ twice): the least CPU time, and the exponent the targets are judged on, is
 that of a later call at every size, and the first call's CPU time, its system part and its
 page faults are printed beside it with their own exponent.  (Mixing the two, a first call
