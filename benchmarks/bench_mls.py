@@ -35,6 +35,17 @@ worst-conditioned point of each set.  The performance target is 10⁵ points ≤
     python benchmarks/bench_mls.py            # N = 1e4 and 1e5 (about a minute)
     python benchmarks/bench_mls.py --quick    # N = 2000, one repeat (a few seconds)
     python benchmarks/bench_mls.py --sizes 10000 30000 100000 300000
+    python benchmarks/bench_mls.py --profile  # the compiled build's stages at each size, then
+                                              # the comparison
+
+Profile (``--profile``, where Numba is installed).  The compiled build of ``ours`` split into its
+stages, each timed alone on the same inputs (least CPU time of the repeats): the support rule
+(``compiled._knn``), the cell list of the search (``compiled._search.scatter_grid``), the
+visit that finds the pairs (``compiled._build._visit``), the per-point pass
+(``compiled._build._build``: sort, window, solve, writes), the same pass without its writes, the
+CSR matrices and the Laplacian's sum; the solve alone, one point's least-squares problem solved
+again and again on the same data (cache-hot, the time per point), and the minor page faults of
+one call of ``ours``.
 """
 
 import os
@@ -254,6 +265,134 @@ class Compadre:
         return float(eps)
 
 
+def _solve_repeatedly():
+    """A compiled loop that solves one point's problem ``reps`` times (cache-hot)."""
+    import numba as nb
+
+    from meshfree_lab.compiled._mls import new_work, solve_point
+
+    @nb.njit
+    def repeat_solve(dx, phi, s, exps, cols, fac, deg, reps):
+        work = new_work(exps, cols.size, phi.size)
+        total = 0.0
+        for _ in range(reps):
+            total += solve_point(dx, phi, s, exps, cols, fac, deg, work)
+        return total
+
+    return repeat_solve
+
+
+def profile_compiled(sizes, repeat):
+    """Print the compiled build's stages at each size (see the module docstring)."""
+    from meshfree_lab.mls import _alpha_arrays, basis_exponents
+
+    exps = np.ascontiguousarray(basis_exponents(2, ORDER), dtype=np.int64)
+    alpha = _alpha_arrays(exps, ALPHAS)
+    repeat_solve = _solve_repeatedly()
+    rows = []
+    for n in sizes:
+        rows += _profile_one(n, repeat, exps, alpha, repeat_solve)
+    print_table(
+        [
+            ("N", "d"),
+            ("stage of the compiled build", ""),
+            ("CPU s", ".4f"),
+            ("% of the call", ".1f"),
+            ("µs per point", ".2f"),
+        ],
+        rows,
+        title=f"profile of the compiled build (points → operators), least CPU time of {repeat}; "
+        f"{len(ALPHAS)} operators, order {ORDER}, k = {len(exps)} monomials",
+    )
+    print()
+
+
+def _profile_one(n, repeat, exps, alpha, repeat_solve):
+    """The rows of ``profile_compiled`` at N = n."""
+    import resource
+
+    import scipy.sparse as sp
+
+    from meshfree_lab.compiled import _build, _search
+
+    cols, fac, deg = alpha
+    x = points(n)
+    rho = radii(x)
+    grid = _search.scatter_grid(x, x, rho, False)
+    xq, q_order, xs, order, rad_s, _, _, reach, cell, lo, shape, start, cellmax = grid
+    visit_args = (xq, xs, rad_s, reach, cell, lo, shape, start, cellmax)
+    spare = np.empty(24 * n + 1024, np.int32)
+    per_query = np.empty(n, np.int64)
+    _, pos = _build._visit(*visit_args, spare, per_query, 0, 0)
+    hits = spare[:pos].copy()
+    counts = np.empty(n, np.int64)
+    counts[q_order] = per_query
+    indptr = np.zeros(n + 1, np.int32)
+    np.cumsum(counts, out=indptr[1:])
+    indices = np.empty(pos, np.int32)
+    vals = tuple(np.empty(pos) for _ in ALPHAS)
+    cond, scale = np.empty(n), np.empty(n)
+    rho_s = np.ascontiguousarray(rho[order])
+    amp_s = 1.0 / rho_s**2  # the window's C/ρⁿ with C = 1: the values do not change the time
+    widest = int(counts.max())
+    one_place = np.zeros(n + 1, np.int32)
+
+    def build(indptr=indptr, vals=vals, indices=indices):
+        _build._build(
+            xq, q_order, xs, order, hits, per_query, rho_s, amp_s, np.zeros(0), -1.0, 2,
+            _build.KIM_KIM, 4, exps, cols, fac, deg, indptr, indices, vals, cond, scale,
+        )  # fmt: skip
+
+    def one_place_build():  # the same pass with every row written to the same place
+        build(one_place, tuple(v[:widest] for v in vals), indices[:widest])
+
+    def csr():
+        return [sp.csr_matrix((v, indices, indptr), shape=(n, n)) for v in vals]
+
+    ops = ours(x)
+
+    def lap_sum():
+        return ops[(2, 0)] + ops[(0, 2)]
+
+    # point 0's problem, padded as the pass pads it (its neighbours from one pass)
+    build()
+    kk = int(counts[0])
+    padded = -(-kk // _build.PAD) * _build.PAD
+    near = indices[indptr[0] : indptr[1]]
+    dx = np.zeros((2, padded))
+    dx[:, :kk] = (x[near] - x[0]).T
+    phi = np.zeros(padded)
+    phi[:kk] = (1.0 - np.hypot(*dx[:, :kk]) / rho[near]) ** 4 / rho[near] ** 2
+    s_0 = float(np.mean(rho[near]))
+    reps = 20_000
+    repeat_solve(dx, phi, s_0, exps, cols, fac, deg, 10)
+
+    total = cpu_seconds(ours, x, repeat=repeat)
+    stages = [
+        ("support rule (knn_support)", lambda: radii(x)),
+        ("cell list (scatter_grid)", lambda: _search.scatter_grid(x, x, rho, False)),
+        ("visit: the pairs", lambda: _build._visit(*visit_args, spare, per_query, 0, 0)),
+        ("per-point pass: sort, window, solve, writes", build),
+        ("  the same, every row written to one place", one_place_build),
+        ("CSR matrices", csr),
+        ("Laplacian sum D20 + D02", lap_sum),
+    ]
+    rows = []
+    for name, fn in stages:
+        t = cpu_seconds(fn, repeat=repeat)
+        rows.append([n, name, t, 100.0 * t / total, t / n * 1e6])
+    per_point = cpu_seconds(repeat_solve, dx, phi, s_0, exps, cols, fac, deg, reps) / reps
+    rows.append(
+        [n, "  the solve alone, cache-hot, × N", per_point * n, 100.0 * per_point * n / total,
+         per_point * 1e6]
+    )  # fmt: skip
+    f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    ours(x)
+    faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
+    rows.append([n, f"the whole call ({faults} minor page faults)", total, 100.0, total / n * 1e6])
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -261,6 +400,11 @@ def main(argv=None):
     add_common_args(ap, "N = 2000")
     ap.add_argument(
         "--sizes", type=int, nargs="+", default=[10_000, 100_000], help="numbers of points"
+    )
+    ap.add_argument(
+        "--profile",
+        action="store_true",
+        help="first print the compiled build's stages at each size (Numba needed)",
     )
     args = ap.parse_args(argv)
     sizes = [2000] if args.quick else args.sizes
@@ -274,6 +418,11 @@ def main(argv=None):
         with compiled_loops(True):
             ours(points(500, seed=1))  # compiles the loops, or loads them from numba's cache
         print(f"compiled loops ready in {time.perf_counter() - t0:.2f} s (untimed below)\n")
+        if args.profile:
+            with compiled_loops(True):
+                profile_compiled(sizes, repeat)
+    elif args.profile:
+        print("--profile: the compiled loops are not available (install numba); skipped\n")
     # before pycompadre starts Kokkos, whose threads would be counted in our CPU time
     solve_rows, solve_verdicts = solve_comparison(sizes, repeat)
     try:

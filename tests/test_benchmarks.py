@@ -19,8 +19,16 @@ BENCH = ROOT / "benchmarks"
 # script, arguments, lines that must be printed (the machine table and the results table's header)
 CASES = {
     "bench_mls": (
-        ["--quick"],
-        ["# MLS operators", "mean nbrs", "Δu RMS err", "meshfree_lab fast MLS", "target"],
+        ["--quick", "--profile"],
+        [
+            "# MLS operators",
+            "mean nbrs",
+            "Δu RMS err",
+            "meshfree_lab fast MLS",
+            "target",
+            "profile of the compiled build",
+            "the solve alone, cache-hot",
+        ],
     ),
     "bench_sph": (
         ["--quick", "--no-peer", "--profile"],
