@@ -23,6 +23,7 @@ FOUNDATIONS = {
     "compiled._knn",
     "compiled._mls",
     "compiled._build",
+    "compiled._prefetch",
 }
 APPROXIMATIONS = {
     "mls",
@@ -164,4 +165,10 @@ def test_only_the_compiled_kernels_import_numba():
             )
             if any(n.split(".")[0] == "numba" for n in names):
                 bad.append(_module_name(path))
-    assert set(bad) <= {"compiled._search", "compiled._knn", "compiled._mls", "compiled._build"}
+    assert set(bad) <= {
+        "compiled._search",
+        "compiled._knn",
+        "compiled._mls",
+        "compiled._build",
+        "compiled._prefetch",
+    }

@@ -18,12 +18,15 @@ import numba as nb
 import numpy as np
 
 from meshfree_lab.compiled._mls import _FLAGS, new_work, solve_point
+from meshfree_lab.compiled._prefetch import prefetch_write
 from meshfree_lab.compiled._search import SHORT_ROW, _beyond_reach, _cell_range, scatter_grid
 
 #: the windows this pass can evaluate: their ``profile`` codes
 KIM_KIM, WENDLAND_C2 = 0, 1
 #: neighbour lists are padded to a multiple of this with zero-weight rows
 PAD = 4
+#: the rows of the point this many places ahead in the visit are prefetched for writing
+AHEAD = 3
 
 
 @nb.njit(cache=True, inline="always")
@@ -106,6 +109,16 @@ def _build(
     for qa in range(n):
         a = q_order[qa]
         kk = per_query[qa]
+        if qa + AHEAD < n:  # the rows written AHEAD points from now: their first, middle
+            # and last element (a row of up to 24 values spans at most three cache lines)
+            later = q_order[qa + AHEAD]
+            r0, r1 = indptr[later], indptr[later + 1] - 1
+            prefetch_write(indices, r0)
+            prefetch_write(indices, r1)
+            for al in range(n_alpha):
+                prefetch_write(vals[al], r0)
+                prefetch_write(vals[al], (r0 + r1) // 2)
+                prefetch_write(vals[al], r1)
         for p in range(kk):
             buf_s[p] = hits[first + p]
             buf_j[p] = ids[buf_s[p]]
