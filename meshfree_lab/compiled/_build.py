@@ -115,6 +115,8 @@ def _build(
             r0, r1 = indptr[later], indptr[later + 1] - 1
             prefetch_write(indices, r0)
             prefetch_write(indices, r1)
+            prefetch_write(cond, later)
+            prefetch_write(scale, later)
             for al in range(n_alpha):
                 prefetch_write(vals[al], r0)
                 prefetch_write(vals[al], (r0 + r1) // 2)
