@@ -214,7 +214,10 @@ def scatter_grid(x_eval, x_nodes, rad, gather):
     shape = np.ones(3, dtype=np.int64)
     shape[:dim] = np.floor(extent / cell).astype(np.int64) + 1
     order, start, xs = sorted_by_cell(x_nodes, cell, lo, shape)
-    q_order, _, xq = sorted_by_cell(x_eval, cell, lo, shape)  # read in visiting order
+    if x_eval is x_nodes or (x_eval.shape == x_nodes.shape and np.array_equal(x_eval, x_nodes)):
+        q_order, xq = order, xs  # the nodes are the evaluation points: one sort serves both
+    else:
+        q_order, _, xq = sorted_by_cell(x_eval, cell, lo, shape)  # read in visiting order
     if gather:
         rad_s, cellmax, rad_q, reach = np.zeros(0), np.zeros(0), np.ascontiguousarray(rad), 0.0
     else:
