@@ -105,7 +105,7 @@ from scipy.spatial import cKDTree
 from meshfree_lab import compiled
 from meshfree_lab._checks import positive_int, real_scalar
 from meshfree_lab.kernels import Kernel, KimKimWindow, WendlandC2
-from meshfree_lab.neighbors import Pairs, as_points, find_pairs, per_node_radius
+from meshfree_lab.neighbors import Pairs, _bounding_box, as_points, find_pairs, per_node_radius
 from meshfree_lab.nodes import spatial_order
 from meshfree_lab.small_linalg import _cholesky_upper, _inv_upper
 from meshfree_lab.validation import integer, real_array
@@ -890,7 +890,11 @@ def _knn_query(tree, points, k):
     points several times faster than in their given order).
     """
     n, dim = points.shape
-    width = float(np.ptp(points, axis=0).max()) if n else 0.0
+    if n:
+        lo, hi = _bounding_box(points)
+        width = float(np.max(hi - lo))
+    else:
+        width = 0.0
     cells = max(1, round((n / 8) ** (1 / dim)))  # about 8 points per cell
     order = spatial_order(points, width / cells if width > 0 else 1.0)
     dist_s, idx_s = tree.query(points[order], k=k)

@@ -16,6 +16,7 @@ import numba as nb
 import numpy as np
 
 from meshfree_lab.compiled._search import sorted_by_cell
+from meshfree_lab.neighbors import _bounding_box
 
 #: a node counts as tied with the k-th nearest within this relative distance
 TIE = 1e-12
@@ -106,8 +107,7 @@ class _Grid:
         n, dim = nodes.shape
         self.dim = dim
         self.lo = np.zeros(3)
-        self.lo[:dim] = nodes.min(axis=0)
-        self.hi = nodes.max(axis=0)
+        self.lo[:dim], self.hi = _bounding_box(nodes)
         extent = np.maximum(self.hi - self.lo[:dim], 0.0)
         volume = float(np.prod(extent[extent > 0])) if np.any(extent > 0) else 1.0
         used = max(int(np.sum(extent > 0)), 1)

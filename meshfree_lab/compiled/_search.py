@@ -13,6 +13,8 @@ import math
 import numba as nb
 import numpy as np
 
+from meshfree_lab.neighbors import _bounding_box, _same_points
+
 #: a scatter search declines (the k-d tree takes over) beyond this spread of the radii
 MAX_RADIUS_SPREAD = 8.0
 #: and when the cells had to grow beyond this factor to keep their number bounded
@@ -204,8 +206,8 @@ def scatter_grid(x_eval, x_nodes, rad, gather):
         return None
     cell0 = r_med if gather else max(r_med, r_max / 3.0)
     lo = np.zeros(3)
-    lo[:dim] = x_nodes.min(axis=0)
-    extent = x_nodes.max(axis=0) - lo[:dim]
+    lo[:dim], hi = _bounding_box(x_nodes)
+    extent = hi - lo[:dim]
     cell = cell0
     while float(np.prod(np.floor(extent / cell) + 1.0)) > 2.0 * n_nodes + 8:
         cell *= 1.25  # at most about two cells per node
@@ -214,7 +216,7 @@ def scatter_grid(x_eval, x_nodes, rad, gather):
     shape = np.ones(3, dtype=np.int64)
     shape[:dim] = np.floor(extent / cell).astype(np.int64) + 1
     order, start, xs = sorted_by_cell(x_nodes, cell, lo, shape)
-    if x_eval is x_nodes or (x_eval.shape == x_nodes.shape and np.array_equal(x_eval, x_nodes)):
+    if _same_points(x_eval, x_nodes):
         q_order, xq = order, xs  # the nodes are the evaluation points: one sort serves both
     else:
         q_order, _, xq = sorted_by_cell(x_eval, cell, lo, shape)  # read in visiting order
