@@ -5,7 +5,7 @@ second-order stencils of the value, the gradient and the Laplacian:
 
 * ours: ``shape_functions(x, x, rho, order=2, derivatives=((0,0),(1,0),(0,1),(2,0),(0,2)),
   method="fast")`` (Kim & Kim's fast derivatives, window (1 − r/ρ)⁴), five CSR operators;
-  the Laplacian operator is D₂₀ + D₀₂;
+  the Laplacian operator is D₂₀ + D₀₂ (``mls.combine``, on the operators' shared pattern);
 * pycompadre: ``GMLS(2, 2, "QR", "STANDARD")`` with the power weight (1 − r/ε)⁴, neighbours
   from its k-d tree (KNN search times an ε multiplier), targets ScalarPointEvaluation,
   GradientOfScalarPointEvaluation, LaplacianOfScalarPointEvaluation.
@@ -43,7 +43,7 @@ stages, each timed alone on the same inputs (least CPU time of the repeats): the
 (``compiled._knn``), the cell list of the search (``compiled._search.scatter_grid``), the
 visit that finds the pairs (``compiled._build._visit``), the per-point pass
 (``compiled._build._build``: sort, window, solve, writes), the same pass without its writes, the
-CSR matrices and the Laplacian's sum; the solve alone, one point's least-squares problem solved
+CSR matrices and the Laplacian (``mls.combine``); the solve alone, one point's least-squares problem solved
 again and again on the same data (cache-hot, the time per point), and the minor page faults of
 one call of ``ours``.
 """
@@ -98,7 +98,7 @@ def radii(x, c=C_OURS, k=KNN):
 def ours(x):
     """Points → the five operators (dict α → CSR) and the Laplacian operator."""
     ops = shape_functions(x, x, radii(x), order=ORDER, derivatives=ALPHAS, method="fast")
-    ops["lap"] = ops[(2, 0)] + ops[(0, 2)]
+    ops["lap"] = mls.combine(ops, {(2, 0): 1.0, (0, 2): 1.0})
     return ops
 
 
@@ -352,7 +352,7 @@ def _profile_one(n, repeat, exps, alpha, repeat_solve):
     ops = ours(x)
 
     def lap_sum():
-        return ops[(2, 0)] + ops[(0, 2)]
+        return mls.combine(ops, {(2, 0): 1.0, (0, 2): 1.0})
 
     # point 0's problem, padded as the pass pads it (its neighbours from one pass)
     build()
@@ -375,7 +375,7 @@ def _profile_one(n, repeat, exps, alpha, repeat_solve):
         ("per-point pass: sort, window, solve, writes", build),
         ("  the same, every row written to one place", one_place_build),
         ("CSR matrices", csr),
-        ("Laplacian sum D20 + D02", lap_sum),
+        ("Laplacian D20 + D02 (mls.combine)", lap_sum),
     ]
     rows = []
     for name, fn in stages:

@@ -124,6 +124,7 @@ __all__ = [
     "lsq_condition",
     "knn_support",
     "apply",
+    "combine",
 ]
 
 #: value, gradient and Hessian in 2D: the default ``derivatives`` of ``shape_functions``
@@ -1301,3 +1302,70 @@ def apply(operators, u_nodes):
             f"(N, c), one value per node of the operators; got shape {u.shape}"
         )
     return {a: op @ u for a, op in operators.items()}
+
+
+def combine(operators, weights):
+    """One operator Σ_α w_α D[α] from the operators of ``shape_functions``, e.g. a Laplacian.
+
+    The operators of one ``shape_functions`` call hold the same pairs (x_i, x_I) in the same
+    index arrays, so the sum is formed on that pattern from their value arrays, without a
+    sparse sum; operators with different patterns are added as sparse matrices.
+
+    Parameters
+    ----------
+    operators : dict
+        α → ``scipy.sparse.csr_matrix`` (n_eval, n_nodes), as ``shape_functions`` returns.
+    weights : dict
+        α → w_α, real and finite; every α a key of ``operators``.  The Laplacian in 2D is
+        ``{(2, 0): 1, (0, 2): 1}``.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n_eval, n_nodes)
+        Σ_α w_α D[α], so that ``combine(D, w) @ u`` approximates Σ_α w_α ∂^α u.
+    """
+    if not isinstance(weights, dict) or not weights:
+        raise ValueError(
+            f"weights must be a non-empty dict α → weight, e.g. {{(2, 0): 1, (0, 2): 1}} for "
+            f"the 2D Laplacian; got {weights!r}"
+        )
+    if not isinstance(operators, dict):
+        raise TypeError(
+            f"operators must be the dict α → operator of shape_functions, got "
+            f"{type(operators).__name__}"
+        )
+    missing = [a for a in weights if a not in operators]
+    if missing:
+        raise ValueError(
+            f"weights name {missing[0]!r}, which is not among the operators "
+            f"{sorted(operators)}: request it from shape_functions(derivatives=...)"
+        )
+    terms = [(operators[a], real_scalar(w, f"weights[{a!r}]")) for a, w in weights.items()]
+    for a in weights:
+        if not sp.issparse(operators[a]):
+            raise TypeError(
+                f"operators[{a!r}] must be a sparse matrix (as shape_functions returns), got "
+                f"{type(operators[a]).__name__}"
+            )
+    mats = [m.tocsr() for m, _ in terms]
+    shapes = {m.shape for m in mats}
+    if len(shapes) > 1:
+        raise ValueError(f"the weighted operators differ in shape: {sorted(shapes)}")
+    first = mats[0]
+
+    def same_pattern(m):
+        return (m.indptr is first.indptr or np.array_equal(m.indptr, first.indptr)) and (
+            m.indices is first.indices or np.array_equal(m.indices, first.indices)
+        )
+
+    if all(same_pattern(m) for m in mats[1:]):
+        data = terms[0][1] * first.data
+        for m, (_, w) in zip(mats[1:], terms[1:]):
+            data += w * m.data
+        out = sp.csr_matrix((data, first.indices, first.indptr), shape=first.shape)
+        out.has_sorted_indices = first.has_sorted_indices
+        return out
+    out = terms[0][1] * first
+    for m, (_, w) in zip(mats[1:], terms[1:]):
+        out = out + w * m
+    return sp.csr_matrix(out)

@@ -680,6 +680,29 @@ CONTRACTS = {
         ),
         {"u_nodes": ARRAY[:-1] + [Case("wrong-length", lambda v, k=0: np.asarray(v)[1:], REFUSE)]},
     ),
+    "meshfree_lab.mls.combine": Contract(
+        lambda **k: mls.combine(**k).toarray(),
+        dict(
+            operators=mls.shape_functions(P2[6:9] + 0.05, P2, 0.6, order=2, method="fast"),
+            weights={(2, 0): 1.0, (0, 2): 1.0},
+        ),
+        {
+            "weights": [
+                Case("empty", lambda v, k=0: {}, REFUSE),
+                Case("None", lambda v, k=0: None, REFUSE),
+                Case("list", lambda v, k=0: list(v.items()), REFUSE),
+                Case("nan", lambda v, k=0: {a: np.nan for a in v}, REFUSE),
+                Case("inf", lambda v, k=0: {a: np.inf for a in v}, REFUSE),
+                Case("complex", lambda v, k=0: {a: 1j for a in v}, REFUSE),
+                Case("unknown-alpha", lambda v, k=0: {(3, 0): 1.0}, REFUSE),
+                Case("int", lambda v, k=0: {a: 1 for a in v}, SAME),
+            ],
+            "operators": [
+                Case("None", lambda v, k=0: None, REFUSE),
+                Case("dense", lambda v, k=0: {a: m.toarray() for a, m in v.items()}, REFUSE),
+            ],
+        },
+    ),
     # -------------------------------------------------------------------- collocation
     "meshfree_lab.collocation.CollocationSolution": result("collocation.solve_poisson"),
     "meshfree_lab.collocation.CollocationSystem": result("collocation.assemble"),

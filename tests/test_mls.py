@@ -723,3 +723,49 @@ def test_knn_support_gives_every_point_its_k_nearest_nodes():
         mls.knn_support(nodes, 2, factor=1.0)
     with pytest.raises(TypeError, match="neighbours"):
         mls.knn_support(nodes, 2, neighbours=7.5)
+
+
+@pytest.mark.parametrize("compiled_loops", [False, True])
+def test_combine_is_the_weighted_sum_of_the_operators(compiled_loops):
+    """``mls.combine`` forms Σ w_α D[α] on the shared pattern: equal to the sparse sum, on the
+    compiled path and on NumPy's, and for operators of two calls (different patterns)."""
+    from meshfree_lab import compiled
+
+    if compiled_loops and not compiled.available():
+        pytest.skip("numba is not installed")
+    x = np.random.default_rng(3).random((400, 2))
+    rho = mls.knn_support(x, 2)
+    old = compiled.set_enabled(compiled_loops)
+    try:
+        ops = mls.shape_functions(x, x, rho, order=2, method="fast")
+    finally:
+        compiled.set_enabled(old)
+    lap = mls.combine(ops, {(2, 0): 1, (0, 2): 1})
+    ref = ops[(2, 0)] + ops[(0, 2)]
+    assert lap.shape == ref.shape and lap.has_sorted_indices
+    assert abs(lap - ref).max() == 0.0
+    mixed = mls.combine(ops, {(0, 0): 2.0, (1, 0): -0.5})
+    assert abs(mixed - (2.0 * ops[(0, 0)] - 0.5 * ops[(1, 0)])).max() == 0.0
+    # a quadratic's Laplacian is reproduced
+    u = x[:, 0] ** 2 + 3 * x[:, 1] ** 2
+    np.testing.assert_allclose(lap @ u, 8.0, rtol=1e-8)
+    # operators of another call (wider supports, another pattern) are added as sparse matrices
+    other = mls.shape_functions(x, x, 1.3 * rho, order=2, derivatives=((0, 2),), method="fast")
+    both = mls.combine({(2, 0): ops[(2, 0)], (0, 2): other[(0, 2)]}, {(2, 0): 1, (0, 2): 1})
+    assert abs(both - (ops[(2, 0)] + other[(0, 2)])).max() < 1e-12 * abs(ref).max()
+
+
+def test_combine_names_what_is_wrong():
+    x = np.random.default_rng(4).random((60, 2))
+    ops = mls.shape_functions(x, x, mls.knn_support(x, 1), order=1, method="fast")
+    with pytest.raises(ValueError, match=r"\(2, 0\).*derivatives"):
+        mls.combine(ops, {(2, 0): 1.0})
+    with pytest.raises(ValueError, match="non-empty dict"):
+        mls.combine(ops, {})
+    with pytest.raises(ValueError, match=r"weights\[\(1, 0\)\]"):
+        mls.combine(ops, {(1, 0): np.nan})
+    with pytest.raises(TypeError, match="sparse matrix"):
+        mls.combine({(1, 0): np.eye(3)}, {(1, 0): 1.0})
+    small = mls.shape_functions(x[:10], x, mls.knn_support(x, 1), order=1, method="fast")
+    with pytest.raises(ValueError, match="differ in shape"):
+        mls.combine({(0, 0): ops[(0, 0)], (1, 0): small[(1, 0)]}, {(0, 0): 1, (1, 0): 1})

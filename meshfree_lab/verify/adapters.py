@@ -37,7 +37,7 @@ def mls_operator(order=2, support_factor=None, method="fast", window=None):
     The mapping also has ``"laplacian"``, the sum of the pure second derivatives, when they exist.
     """
     from meshfree_lab.collocation import DEFAULT_RHO_FACTOR
-    from meshfree_lab.mls import shape_functions
+    from meshfree_lab.mls import combine, shape_functions
 
     order = _options.order(order, high=5)
     method = _options.choice(method, "method", ("fast", "exact"))
@@ -54,7 +54,7 @@ def mls_operator(order=2, support_factor=None, method="fast", window=None):
         )
         second = [a for a in ops if sum(a) == 2 and max(a) == 2]
         if len(second) == np.shape(nodes)[1]:
-            ops["laplacian"] = sum(ops[a] for a in second)
+            ops["laplacian"] = combine(ops, dict.fromkeys(second, 1.0))
         return ops
 
     return operator
