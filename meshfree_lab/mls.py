@@ -105,8 +105,8 @@ from scipy.spatial import cKDTree
 from meshfree_lab import compiled
 from meshfree_lab._checks import positive_int, real_scalar
 from meshfree_lab.kernels import Kernel, KimKimWindow, WendlandC2
-from meshfree_lab.neighbors import Pairs, _bounding_box, as_points, find_pairs, per_node_radius
-from meshfree_lab.nodes import spatial_order
+from meshfree_lab.neighbors import Pairs, as_points, find_pairs, per_node_radius
+from meshfree_lab.nodes import _bounding_box, spatial_order
 from meshfree_lab.small_linalg import _cholesky_upper, _inv_upper
 from meshfree_lab.validation import integer, real_array
 

@@ -37,23 +37,6 @@ def as_points(x, name="points", dim=None):
     return arr
 
 
-def _bounding_box(points):
-    """The smallest and largest coordinate of each axis, ``(lo, hi)``, each shape (dim,).
-
-    ``points.min(axis=0)`` on an (N, dim) array reduces with an inner loop of length dim,
-    about ten times slower than one reduction per column (1.9 ms against 0.14 ms at 10⁵
-    points in 2D); the compiled paths call this several times per build.
-
-    Parameters
-    ----------
-    points : ndarray, shape (N, dim), N ≥ 1
-    """
-    columns = range(points.shape[1])
-    lo = np.array([points[:, d].min() for d in columns], dtype=float)
-    hi = np.array([points[:, d].max() for d in columns], dtype=float)
-    return lo, hi
-
-
 def per_node_radius(radius, n, name="radius", what="one per node"):
     """``radius`` as an array of shape (n,): a scalar is repeated; values must be positive.
 

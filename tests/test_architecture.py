@@ -172,3 +172,14 @@ def test_only_the_compiled_kernels_import_numba():
         "compiled._build",
         "compiled._prefetch",
     }
+
+
+def test_the_compiled_loops_import_nothing_outside_compiled():
+    """``compiled`` is optional and self-contained (ARCHITECTURE.md): its modules import
+    nothing of the package but each other, so the rest can import it without a cycle."""
+    outside = {
+        _module_name(path): sorted(m for m in _imports(path) if m.split(".")[0] != "compiled")
+        for path in MODULES
+        if _module_name(path).split(".")[0] == "compiled"
+    }
+    assert {name: deps for name, deps in outside.items() if deps} == {}

@@ -15,8 +15,7 @@ import math
 import numba as nb
 import numpy as np
 
-from meshfree_lab.compiled._search import sorted_by_cell
-from meshfree_lab.neighbors import _bounding_box
+from meshfree_lab.compiled._search import box, sorted_by_cell
 
 #: a node counts as tied with the k-th nearest within this relative distance
 TIE = 1e-12
@@ -107,7 +106,7 @@ class _Grid:
         n, dim = nodes.shape
         self.dim = dim
         self.lo = np.zeros(3)
-        self.lo[:dim], self.hi = _bounding_box(nodes)
+        self.lo[:dim], self.hi = box(nodes)
         extent = np.maximum(self.hi - self.lo[:dim], 0.0)
         volume = float(np.prod(extent[extent > 0])) if np.any(extent > 0) else 1.0
         used = max(int(np.sum(extent > 0)), 1)

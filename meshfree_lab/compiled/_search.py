@@ -13,8 +13,6 @@ import math
 import numba as nb
 import numpy as np
 
-from meshfree_lab.neighbors import _bounding_box, _same_points
-
 #: a scatter search declines (the k-d tree takes over) beyond this spread of the radii
 MAX_RADIUS_SPREAD = 8.0
 #: and when the cells had to grow beyond this factor to keep their number bounded
@@ -52,6 +50,15 @@ def _counting_sort(cid, ncell):
         order[fill[cid[p]]] = p
         fill[cid[p]] += 1
     return order, start
+
+
+def box(points):
+    """(lo, hi) of the points per axis, shape (dim,) each: one reduction per column (NumPy's
+    along axis 0 of an (N, dim) array is about ten times slower; ``nodes._bounding_box`` is
+    the same outside ``compiled``, which imports nothing of the rest of the package)."""
+    lo = np.array([points[:, d].min() for d in range(points.shape[1])])
+    hi = np.array([points[:, d].max() for d in range(points.shape[1])])
+    return lo, hi
 
 
 def sorted_by_cell(points, cell, lo, shape):
@@ -206,7 +213,7 @@ def scatter_grid(x_eval, x_nodes, rad, gather):
         return None
     cell0 = r_med if gather else max(r_med, r_max / 3.0)
     lo = np.zeros(3)
-    lo[:dim], hi = _bounding_box(x_nodes)
+    lo[:dim], hi = box(x_nodes)
     extent = hi - lo[:dim]
     cell = cell0
     while float(np.prod(np.floor(extent / cell) + 1.0)) > 2.0 * n_nodes + 8:
@@ -216,7 +223,7 @@ def scatter_grid(x_eval, x_nodes, rad, gather):
     shape = np.ones(3, dtype=np.int64)
     shape[:dim] = np.floor(extent / cell).astype(np.int64) + 1
     order, start, xs = sorted_by_cell(x_nodes, cell, lo, shape)
-    if _same_points(x_eval, x_nodes):
+    if x_eval is x_nodes or (x_eval.shape == x_nodes.shape and np.array_equal(x_eval, x_nodes)):
         q_order, xq = order, xs  # the nodes are the evaluation points: one sort serves both
     else:
         q_order, _, xq = sorted_by_cell(x_eval, cell, lo, shape)  # read in visiting order
