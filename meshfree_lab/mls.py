@@ -89,7 +89,9 @@ For large inputs, with Numba installed, the whole fast build runs as compiled pa
 (``compiled._build``: the same pairs, the same CholeskyQR2, operators equal to round-off);
 a point it cannot accept goes back to the NumPy path, which refuses it by name.
 Supports for scattered nodes: ``knn_support`` (every point seen by its k nearest nodes,
-all of them when several are tied at the k-th distance).
+all of them when several are tied at the k-th distance).  Operators of linear combinations
+of derivatives, such as the Laplacian Σ_d D[2e_d]: ``combine`` (on the shared pattern of
+one call's operators, without a sparse sum).
 """
 
 from __future__ import annotations
