@@ -36,7 +36,7 @@ from math import comb
 import numpy as np
 
 from meshfree_lab.collocation import solve_poisson
-from meshfree_lab.mls import moment_condition, shape_functions
+from meshfree_lab.mls import combine, moment_condition, shape_functions
 from meshfree_lab.neighbors import as_points
 from meshfree_lab.rates import fit_rate
 from meshfree_lab.validation import field_values, integer, real_array, real_scalar
@@ -143,7 +143,7 @@ def laplacian_truncation(nodes, u, f, order, rho, *, points=None, window=None):
     D = shape_functions(
         pts, nodes.points, rho, order=order, window=window, derivatives=((2, 0), (0, 2))
     )
-    return (D[(2, 0)] + D[(0, 2)]) @ u_nodes + f_points
+    return combine(D, {(2, 0): 1.0, (0, 2): 1.0}) @ u_nodes + f_points
 
 
 @dataclass
