@@ -56,7 +56,16 @@ CASES = {
     ),
     "bench_scaling": (
         ["--quick"],
-        ["# Scaling", "CPU µs per node", "peak +MB", "time exponent", "sparse_distance_matrix"],
+        [
+            "# Scaling",
+            "CPU µs per node",
+            "first call CPU s",
+            "its page faults",
+            "peak +MB",
+            "time exponent",
+            "first call, N>=1e4",
+            "sparse_distance_matrix",
+        ],
     ),
     "bench_duct": (
         ["--quick", "--profile"],
