@@ -528,7 +528,7 @@ def _bounding_box(points):
 
     ``points.min(axis=0)`` on an (N, dim) array reduces with an inner loop of length dim,
     about ten times slower than one reduction per column (1.9 ms against 0.14 ms at 10⁵
-    points in 2D); the support rule and the cell lists call it on every build.
+    points in 2D); the k nearest query of the support rule and ``spatial_order`` use it.
 
     Parameters
     ----------
