@@ -40,8 +40,8 @@ worst-conditioned point of each set.  The performance target is 10⁵ points ≤
 
 Profile (``--profile``, where Numba is installed).  The compiled build of ``ours`` split into its
 stages, each timed alone on the same inputs (least CPU time of the repeats): the support rule
-(``compiled._knn``), the cell list of the search (``compiled._search.scatter_grid``), the
-visit that finds the pairs (``compiled._build._visit``), the per-point pass
+(``compiled._knn``), the cell list of the search and the per-node window data
+(``compiled._build.plan``), the visit that finds the pairs (``_Plan.visit``), the per-point pass
 (``compiled._build._build``: sort, window, solve, writes), the same pass without its writes, the
 CSR matrices and the Laplacian (``mls.combine``); the solve alone, one point's least-squares problem solved
 again and again on the same data (cache-hot, the time per point), and the minor page faults of
@@ -313,35 +313,27 @@ def _profile_one(n, repeat, exps, alpha, repeat_solve):
 
     import scipy.sparse as sp
 
-    from meshfree_lab.compiled import _build, _search
+    from meshfree_lab.compiled import _build
 
     cols, fac, deg = alpha
     x = points(n)
     rho = radii(x)
-    grid = _search.scatter_grid(x, x, rho, False)
-    xq, q_order, xs, order, rad_s, _, _, reach, cell, lo, shape, start, cellmax = grid
-    visit_args = (xq, xs, rad_s, reach, cell, lo, shape, start, cellmax)
-    spare = np.empty(24 * n + 1024, np.int32)
-    per_query = np.empty(n, np.int64)
-    _, pos = _build._visit(*visit_args, spare, per_query, 0, 0)
-    hits = spare[:pos].copy()
-    counts = np.empty(n, np.int64)
-    counts[q_order] = per_query
-    indptr = np.zeros(n + 1, np.int32)
-    np.cumsum(counts, out=indptr[1:])
-    indices = np.empty(pos, np.int32)
-    vals = tuple(np.empty(pos) for _ in ALPHAS)
-    cond, scale = np.empty(n), np.empty(n)
-    rho_s = np.ascontiguousarray(rho[order])
-    amp_s = 1.0 / rho_s**2  # the window's C/ρⁿ with C = 1: the values do not change the time
+    window = mls._check_window(None, 2)  # shape_functions' default, as ``ours`` uses it
+
+    def plan():
+        return _build.plan(x, x, rho, float(window.support), mls._window_spec(window), None)
+
+    todo = plan()
+    hits, per_query = todo.visit()
+    indptr, counts = _build.row_offsets(todo.q_order, per_query, hits.size)
+    indices = np.empty(hits.size, np.int32)
+    vals = tuple(np.empty(hits.size) for _ in ALPHAS)
+    cond = np.empty(n)
     widest = int(counts.max())
     one_place = np.zeros(n + 1, np.int32)
 
     def build(indptr=indptr, vals=vals, indices=indices):
-        _build._build(
-            xq, q_order, xs, order, hits, per_query, rho_s, amp_s, np.zeros(0), -1.0, 2,
-            _build.KIM_KIM, 4, exps, cols, fac, deg, indptr, indices, vals, cond, scale,
-        )  # fmt: skip
+        todo.build(hits, per_query, exps, cols, fac, deg, indptr, indices, vals, cond)
 
     def one_place_build():  # the same pass with every row written to the same place
         build(one_place, tuple(v[:widest] for v in vals), indices[:widest])
@@ -370,8 +362,8 @@ def _profile_one(n, repeat, exps, alpha, repeat_solve):
     total = cpu_seconds(ours, x, repeat=repeat)
     stages = [
         ("support rule (knn_support)", lambda: radii(x)),
-        ("cell list (scatter_grid)", lambda: _search.scatter_grid(x, x, rho, False)),
-        ("visit: the pairs", lambda: _build._visit(*visit_args, spare, per_query, 0, 0)),
+        ("cell list and window data (plan)", plan),
+        ("visit: the pairs", todo.visit),
         ("per-point pass: sort, window, solve, writes", build),
         ("  the same, every row written to one place", one_place_build),
         ("CSR matrices", csr),

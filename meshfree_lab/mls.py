@@ -1089,11 +1089,8 @@ def _compiled_build(inputs, alphas, cond_max):
     from meshfree_lab.compiled import _build
 
     x_eval, nodes, dim, order, window, rho, weights = inputs
-    if type(window) is KimKimWindow:
-        spec = (_build.KIM_KIM, window.j, window.constant)
-    elif type(window) is WendlandC2:
-        spec = (_build.WENDLAND_C2, 0, window.constant)
-    else:
+    spec = _window_spec(window)
+    if spec is None:
         return None
     exps = np.ascontiguousarray(basis_exponents(dim, order), dtype=np.int64)
     built = _build.fast_operators(
@@ -1108,7 +1105,7 @@ def _compiled_build(inputs, alphas, cond_max):
     )
     if built is None:
         return None
-    indices, indptr, vals, cond, counts, _ = built
+    indices, indptr, vals, cond, counts = built
     if counts.min() < len(exps) or not np.all(cond**2 <= cond_max):
         return None
     out = {}
@@ -1116,6 +1113,17 @@ def _compiled_build(inputs, alphas, cond_max):
         out[a] = sp.csr_matrix((v, indices, indptr), shape=(len(x_eval), len(nodes)))
         out[a].has_sorted_indices = True
     return out
+
+
+def _window_spec(window):
+    """(kind, Kim–Kim exponent, C) of a window ``compiled._build`` evaluates, else ``None``."""
+    from meshfree_lab.compiled import _build
+
+    if type(window) is KimKimWindow:
+        return (_build.KIM_KIM, window.j, window.constant)
+    if type(window) is WendlandC2:
+        return (_build.WENDLAND_C2, 0, window.constant)
+    return None
 
 
 def _fast_per_pair(ctx, alphas, factor):

@@ -88,11 +88,11 @@ def _visit(xq, xs, rad_s, reach, cell, lo, shape, start, cellmax, hits, per_quer
 @nb.njit(cache=True, fastmath=_FLAGS)
 def _build(
     xq, q_order, xs, ids, hits, per_query, rho_s, amp_s, w_s, rho_uniform, dim, kind, j_exp,
-    exps, cols, fac, deg, indptr, indices, vals, cond, scale,
+    exps, cols, fac, deg, indptr, indices, vals, cond,
 ):  # fmt: skip
     """The rows of ``_visit``'s pairs, query by query: sorted by node index, their window
     values, the point's solve; the node indices and Ψ^[α] written at indptr[a] (``indices``,
-    ``vals``), κ_F and the scale per point."""
+    ``vals``), κ_F per point."""
     n = q_order.size
     n_alpha = cols.size
     width = 1
@@ -116,7 +116,6 @@ def _build(
             prefetch_write(indices, r0)
             prefetch_write(indices, r1)
             prefetch_write(cond, later)
-            prefetch_write(scale, later)
             for al in range(n_alpha):
                 prefetch_write(vals[al], r0)
                 prefetch_write(vals[al], (r0 + r1) // 2)
@@ -151,7 +150,6 @@ def _build(
             phi[p] = value * w_s[s] if w_s.size else value
             total_rho += h
         s_a = rho_uniform if rho_uniform > 0 else (total_rho / kk if kk else 1.0)
-        scale[a] = s_a
         # padded to a multiple of PAD neighbours with zero-weight rows, which add exact zeros
         # to every sum: loops of a few fixed lengths run faster than of ragged ones
         padded = -(-kk // PAD) * PAD
@@ -168,6 +166,55 @@ def _build(
             out = vals[al]
             for p in range(kk):
                 out[row + p] = psi[al, p]
+
+
+class _Plan:
+    """The inputs of ``_visit`` and ``_build`` for one build (see ``plan``)."""
+
+    def __init__(self, grid, rho, dim, window, weights):
+        xq, q_order, xs, order, rad_s, _, _, reach, cell, lo, shape, start, cellmax = grid
+        self.visit_args = (xq, xs, rad_s, reach, cell, lo, shape, start, cellmax)
+        self.xq, self.q_order, self.xs, self.order = xq, q_order, xs, order
+        self.rho_s = np.ascontiguousarray(rho[order])
+        self.w_s = (
+            np.zeros(0) if weights is None else np.ascontiguousarray(weights[order], dtype=float)
+        )
+        self.rho_uniform = float(rho[0]) if np.all(rho == rho[0]) else -1.0
+        self.kind, self.j_exp, c_dim = window
+        self.amp_s = c_dim / self.rho_s**dim  # the window's C/ρⁿ per node, as ``Kernel`` forms it
+        self.dim = dim
+
+    def visit(self):
+        """(hits, per_query): every query's neighbours from ``_visit``, its buffer grown as
+        needed."""
+        n_eval = self.xq.shape[0]
+        hits = np.empty(max(1024, 24 * n_eval), np.int32)
+        per_query = np.empty(n_eval, np.int64)
+        qa, pos = _visit(*self.visit_args, hits, per_query, 0, 0)
+        while qa < n_eval:  # more pairs than room: grow, and go on from the query that stopped
+            hits = np.concatenate([hits[:pos], np.empty(hits.size, np.int32)])
+            qa, pos = _visit(*self.visit_args, hits, per_query, qa, pos)
+        return hits[:pos], per_query
+
+    def build(self, hits, per_query, exps, cols, fac, deg, indptr, indices, vals, cond):
+        """``_build`` on this plan's points into the given outputs."""
+        _build(
+            self.xq, self.q_order, self.xs, self.order, hits, per_query, self.rho_s,
+            self.amp_s, self.w_s, self.rho_uniform, self.dim, self.kind, self.j_exp, exps,
+            cols, fac, deg, indptr, indices, vals, cond,
+        )  # fmt: skip
+
+
+def plan(x_eval, nodes, rho, support, window, weights):
+    """The cell list and per-node window data of a build, or ``None`` (arguments as
+    ``fast_operators``): the cell list declines (see ``_search.scatter_grid``) or the node
+    count does not fit int32 indices."""
+    if len(nodes) >= 2**31 - 1:
+        return None
+    grid = scatter_grid(x_eval, nodes, support * rho, False)
+    if grid is None:
+        return None
+    return _Plan(grid, rho, x_eval.shape[1], window, weights)
 
 
 def fast_operators(x_eval, nodes, rho, support, window, weights, exps, cols, fac, deg):
@@ -189,45 +236,28 @@ def fast_operators(x_eval, nodes, rho, support, window, weights, exps, cols, fac
 
     Returns
     -------
-    (indices, indptr, vals, cond, counts, scale) or None
+    (indices, indptr, vals, cond, counts) or None
         int32 column indices (P,), indptr (n_eval + 1,), a list of n_alpha value arrays (P,),
-        κ_F (n_eval,) (``inf`` where a pivot failed), neighbour counts (n_eval,) and the
-        reference scales (n_eval,).  ``None`` when the cell list declines (see
-        ``_search.scatter_grid``) or the node count does not fit int32 indices.
+        κ_F (n_eval,) (``inf`` where a pivot failed) and the neighbour counts (n_eval,).
+        ``None`` when ``plan`` declines.
     """
-    n_eval, dim = x_eval.shape
-    n_nodes = len(nodes)
-    if n_nodes >= 2**31 - 1:
+    todo = plan(x_eval, nodes, rho, support, window, weights)
+    if todo is None:
         return None
-    rad = support * rho
-    grid = scatter_grid(x_eval, nodes, rad, False)
-    if grid is None:
-        return None
-    xq, q_order, xs, order, rad_s, _, _, reach, cell, lo, shape, start, cellmax = grid
-    rho_s = np.ascontiguousarray(rho[order])
-    w_s = np.zeros(0) if weights is None else np.ascontiguousarray(weights[order], dtype=float)
-    rho_uniform = float(rho[0]) if np.all(rho == rho[0]) else -1.0
-    kind, j_exp, c_dim = window
-    amp_s = c_dim / rho_s**dim  # the window's C/ρⁿ per node, as ``Kernel.__call__`` forms it
-    hits = np.empty(max(1024, 24 * n_eval), np.int32)
-    per_query = np.empty(n_eval, np.int64)
-    qa, pos = _visit(xq, xs, rad_s, reach, cell, lo, shape, start, cellmax, hits, per_query, 0, 0)
-    while qa < n_eval:  # more pairs than room: grow, and go on from the query that stopped
-        hits = np.concatenate([hits[:pos], np.empty(hits.size, np.int32)])
-        qa, pos = _visit(
-            xq, xs, rad_s, reach, cell, lo, shape, start, cellmax, hits, per_query, qa, pos
-        )
-    hits = hits[:pos]
-    counts = np.empty(n_eval, dtype=np.int64)
+    hits, per_query = todo.visit()
+    indptr, counts = row_offsets(todo.q_order, per_query, hits.size)
+    indices = np.empty(hits.size, np.int32)
+    vals = tuple(np.empty(hits.size) for _ in range(cols.size))
+    cond = np.empty(len(x_eval))
+    todo.build(hits, per_query, exps, cols, fac, deg, indptr, indices, vals, cond)
+    return indices, indptr, list(vals), cond, counts
+
+
+def row_offsets(q_order, per_query, n_pairs):
+    """(indptr, counts) of the operators from the neighbour counts in visiting order:
+    int32 offsets below 2³¹ pairs, (n_eval + 1,), and counts (n_eval,) in point order."""
+    counts = np.empty(per_query.size, dtype=np.int64)
     counts[q_order] = per_query
-    n_pairs = hits.size
-    indptr = np.zeros(n_eval + 1, dtype=np.int32 if n_pairs < 2**31 - 1 else np.int64)
+    indptr = np.zeros(per_query.size + 1, dtype=np.int32 if n_pairs < 2**31 - 1 else np.int64)
     np.cumsum(counts, out=indptr[1:])
-    indices = np.empty(n_pairs, np.int32)
-    vals = tuple(np.empty(n_pairs) for _ in range(cols.size))
-    cond, scale = np.empty(n_eval), np.empty(n_eval)
-    _build(
-        xq, q_order, xs, order, hits, per_query, rho_s, amp_s, w_s, rho_uniform, dim, kind,
-        j_exp, exps, cols, fac, deg, indptr, indices, vals, cond, scale,
-    )  # fmt: skip
-    return indices, indptr, list(vals), cond, counts, scale
+    return indptr, counts

@@ -110,7 +110,6 @@ def _scan(
     start,
     cellmax,
     indptr,
-    i_out,
     j_out,
     dx_out,
     r_out,
@@ -177,8 +176,6 @@ def _scan(
         row = indptr[a]
         for p in range(k):
             src = perm[p]
-            if i_out.size:
-                i_out[row + p] = a
             j_out[row + p] = buf_j[src]
             r_out[row + p] = buf_r[src]
             for d in range(dim):
@@ -261,7 +258,7 @@ def radius_pairs(x_eval, x_nodes, rad, gather):
     n_eval, dim = x_eval.shape
     indptr = np.zeros(n_eval + 1, dtype=np.int64)
     none_i, none_f, none_d = np.zeros(0, np.int64), np.zeros(0), np.zeros((dim, 0))
-    _scan(*args, indptr, none_i, none_i, none_d, none_f, False, none_i, none_d, none_f, none_i)
+    _scan(*args, indptr, none_i, none_d, none_f, False, none_i, none_d, none_f, none_i)
     counts = indptr[1:].copy()
     np.cumsum(counts, out=indptr[1:])
     n_pairs = int(indptr[-1])
@@ -270,7 +267,7 @@ def radius_pairs(x_eval, x_nodes, rad, gather):
     dx = np.empty((dim, n_pairs))
     r = np.empty(n_pairs)
     _scan(
-        *args, indptr, none_i, j, dx, r, True,
+        *args, indptr, j, dx, r, True,
         np.empty(width, np.int64), np.empty((dim, width)), np.empty(width), np.empty(width, np.int64),
     )  # fmt: skip
     return indptr, j, dx.T, r
